@@ -31,9 +31,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.signal import firwin, lfilter
+from scipy.signal import firwin
 
 from epicycle.signal.checks import check_fs
 
@@ -87,35 +88,70 @@ def spectral_kurtosis_value(c: ArrayLike, kurtosis: KurtosisKind = "classical") 
         The kurtosis; 0 for an all-zero or (numerically) zero-power signal, as in his code.
     """
     c = np.asarray(c)
-    if c.size == 0 or not np.any(c):
+    if kurtosis not in ("classical", "robust"):
+        raise ValueError(f"kurtosis must be 'classical' or 'robust', got {kurtosis!r}")
+    if c.size == 0:
         return 0.0
-    c = c - c.mean()
-    a = np.abs(c)
     is_complex = np.iscomplexobj(c)
+    m1, m2, m4 = _central_abs_moments(np.asarray(c, dtype=np.complex128).ravel())
     if kurtosis == "classical":
-        e = float(np.mean(a**2))
-        if e < np.finfo(float).eps:
+        if m2 < np.finfo(float).eps:
             return 0.0
-        return float(np.mean(a**4)) / e**2 - (2.0 if is_complex else 3.0)
-    if kurtosis == "robust":
-        e = float(np.mean(a))
-        if e < np.finfo(float).eps:
-            return 0.0
-        return float(np.mean(a**2)) / e**2 - (1.27 if is_complex else 1.57)
-    raise ValueError(f"kurtosis must be 'classical' or 'robust', got {kurtosis!r}")
+        return m4 / m2**2 - (2.0 if is_complex else 3.0)
+    if m1 < np.finfo(float).eps:
+        return 0.0
+    return m2 / m1**2 - (1.27 if is_complex else 1.57)
+
+
+@numba.njit(cache=True, nogil=True)
+def _central_abs_moments(c):  # pragma: no cover - compiled
+    """E|c-m|, E|c-m|², E|c-m|⁴ with m the mean, in two passes without temporaries."""
+    mean = c.mean()
+    s1 = s2 = s4 = 0.0
+    for v in c:
+        d = v - mean
+        p = d.real * d.real + d.imag * d.imag
+        s1 += np.sqrt(p)
+        s2 += p
+        s4 += p * p
+    n = c.size
+    return s1 / n, s2 / n, s4 / n
+
+
+@numba.njit(cache=True, nogil=True)
+def _filter_decimate_kernel(taps, x, factor):  # pragma: no cover - compiled
+    n_out = x.size // factor
+    out = np.empty(n_out, dtype=np.complex128)
+    n_taps = taps.size
+    for m in range(n_out):
+        i = factor * m + factor - 1
+        acc = 0j
+        for k in range(min(n_taps, i + 1)):
+            acc += taps[k] * x[i - k]
+        out[m] = acc
+    return out
+
+
+def _filter_decimate(taps: NDArray, x: NDArray, factor: int) -> NDArray:
+    """Samples ``factor-1, 2·factor-1, …`` of the causal filtering of ``x`` by ``taps``.
+
+    The same samples as ``lfilter(taps, 1, x)[factor-1::factor]`` (Antoni's decimation
+    phase), computed without the samples the decimation drops.
+    """
+    return _filter_decimate_kernel(taps, np.asarray(x, dtype=np.complex128), factor)
 
 
 def _binary_split(x: NDArray) -> tuple[NDArray, NDArray]:
     """Two-band quasi-analytic filter bank with decimation by 2 (Antoni's ``DBFB``)."""
-    a = lfilter(_H, 1.0, x)[1::2]
-    d = lfilter(_G, 1.0, x)[1::2]
+    a = _filter_decimate(_H, x, 2)
+    d = _filter_decimate(_G, x, 2)
     d = d * (-1.0) ** (np.arange(d.size) + 1)  # back to [0, fs'/2], natural order
     return a, d
 
 
 def _ternary_split(x: NDArray) -> tuple[NDArray, NDArray, NDArray]:
     """Three-band quasi-analytic filter bank with decimation by 3 (Antoni's ``TBFB``)."""
-    return tuple(lfilter(f, 1.0, x)[2::3] for f in (_H1, _H2, _H3))  # type: ignore[return-value]
+    return tuple(_filter_decimate(f, x, 3) for f in (_H1, _H2, _H3))  # type: ignore[return-value]
 
 
 def _row_levels(nlevel: int) -> NDArray:
