@@ -12,7 +12,7 @@ if TYPE_CHECKING:
 __all__ = ["plot_mesh_stiffness", "plot_response"]
 
 
-def _pyplot():
+def load_pyplot():
     try:
         import matplotlib
 
@@ -30,7 +30,7 @@ def plot_mesh_stiffness(
 
     Panels of instances with a damaged tooth are drawn in red.
     """
-    plt = _pyplot()
+    plt = load_pyplot()
     chosen = list(meshes) if meshes is not None else list(result.meshes)
     rows = [n for m in chosen for n in result.names if result.mesh_of[n] == m]
     fig, axes = plt.subplots(
@@ -80,7 +80,7 @@ def plot_response(
     """
     import numpy as np
 
-    plt = _pyplot()
+    plt = load_pyplot()
     x = response.channel(channel)
     fig, (ax_t, ax_f) = plt.subplots(2, 1, figsize=(9, 6))
     shown = slice(None) if window_s is None else slice(0, int(window_s * response.fs_hz))

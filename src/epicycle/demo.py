@@ -1,0 +1,165 @@
+"""The paper in one run: simulate a gear set healthy and with each planet group damaged,
+diagnose every record against the healthy one, and write the reports.
+
+For li2017 these are Li et al. 2017's four cases (healthy; a missing tooth on a p1, a p2s
+and a p2r planet) at the preset's operating point, 700 r/min and 200 N·m, sampled at
+5120 Hz.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from epicycle.diagnosis import Diagnosis, diagnose, required_duration_s
+from epicycle.report import ReportExistsError, report_files, write_report
+
+__all__ = ["DemoCase", "demo_cases", "run_demo"]
+
+SUMMARY_PAGE = "index.html"
+SUMMARY_JSON = "summary.json"
+
+
+@dataclass(frozen=True)
+class DemoCase:
+    """One simulated case and its diagnosis."""
+
+    name: str
+    fault: str | None
+    expected_member: str | None
+    diagnosis: Diagnosis
+    record_path: Path
+    report_path: Path
+
+    @property
+    def correct(self) -> bool:
+        """The diagnosis names the damaged planet group (or "healthy" for the healthy set)."""
+        if self.expected_member is None:
+            return self.diagnosis.verdict == "healthy"
+        return self.diagnosis.member == self.expected_member
+
+
+def demo_cases(gearset) -> list[tuple[str, str | None, str | None]]:
+    """(name, fault spec, planet group) of each case: healthy, then tooth 1 of planet 1 of
+    each planet group missing."""
+    cases: list[tuple[str, str | None, str | None]] = [("healthy", None, None)]
+    for group in gearset.planet_groups:
+        cases.append((f"missing_tooth_{group}", f"missing_tooth:{group}_1", group))
+    return cases
+
+
+def _outputs(directory: Path, cases) -> list[Path]:
+    paths = [directory / SUMMARY_PAGE, directory / SUMMARY_JSON]
+    for name, _, _ in cases:
+        paths.append(directory / f"{name}.h5")
+        paths.extend(directory / name / f for f in report_files())
+    return paths
+
+
+def run_demo(
+    gearset,
+    directory: str | Path,
+    *,
+    duration_s: float | None = None,
+    fs_hz: float = 5120.0,
+    snr_db: float | None = 6.0,
+    seed: int = 0,
+    overwrite: bool = False,
+    progress: Callable[[str, float], None] | None = None,
+) -> list[DemoCase]:
+    """Simulate, diagnose and report every case of :func:`demo_cases` into ``directory``.
+
+    ``duration_s`` defaults to the shortest record the diagnosis accepts for the gear set,
+    rounded up to a whole second. ``progress(message, fraction_done)`` is called as the
+    work goes. Nothing is overwritten unless ``overwrite`` is true.
+    """
+    from epicycle.dynamics.integrate import simulate
+    from epicycle.faults import parse_fault
+
+    out = Path(directory)
+    cases = demo_cases(gearset)
+    clashes = [p for p in _outputs(out, cases) if p.exists()]
+    if clashes and not overwrite:
+        raise ReportExistsError(
+            f"{out} already holds demo output ({clashes[0].name}, …); choose another "
+            "directory or allow overwriting (--force)"
+        )
+    if duration_s is None:
+        duration_s = float(int(required_duration_s(gearset)[0]) + 1)
+    out.mkdir(parents=True, exist_ok=True)
+    steps = 2 * len(cases)
+    done = 0
+
+    def tell(message: str) -> None:
+        if progress is not None:
+            progress(message, done / steps)
+
+    records = {}
+    for name, spec, _ in cases:
+        tell(f"simulating {name}")
+        faults = [parse_fault(spec, gearset)] if spec else []
+        response = simulate(
+            gearset, duration_s, fs_hz=fs_hz, faults=faults, noise_snr_db=snr_db, seed=seed
+        )
+        path = response.save(out / f"{name}.h5")
+        records[name] = (response.channel("rot_acc:r"), path)
+        done += 1
+    healthy = records["healthy"][0]
+    results = []
+    for name, spec, group in cases:
+        tell(f"diagnosing {name}")
+        x, path = records[name]
+        result = diagnose(x, fs_hz, gearset, baseline=None if spec is None else healthy)
+        page = write_report(result, out / name, overwrite=overwrite)
+        results.append(DemoCase(name, spec, group, result, path, page))
+        done += 1
+    tell("done")
+    _write_summary(out, results, gearset, duration_s, snr_db)
+    return results
+
+
+def _write_summary(out: Path, results: list[DemoCase], gearset, duration_s, snr_db) -> None:
+    summary = {
+        "gearset": gearset.name,
+        "duration_s": duration_s,
+        "snr_db": snr_db,
+        "cases": {
+            c.name: {
+                "fault": c.fault,
+                "expected": c.expected_member,
+                "correct": c.correct,
+                **c.diagnosis.to_dict(),
+            }
+            for c in results
+        },
+    }
+    (out / SUMMARY_JSON).write_text(json.dumps(summary, indent=1), encoding="utf-8")
+    rows = []
+    for c in results:
+        d = c.diagnosis
+        pairs = d.features.pairs
+        interval = "—" if pairs is None else f"{1e3 * pairs.interval_s:.1f} ms"
+        rows.append(
+            f'<tr><td><a href="{c.name}/index.html">{html.escape(c.name)}</a></td>'
+            f"<td>{html.escape(c.fault or 'none')}</td><td>{d.verdict}</td>"
+            f"<td>{d.stage or '—'}</td><td>{d.member or '—'}</td><td>{d.confidence:.2f}</td>"
+            f"<td>{interval}</td><td>{'✔' if c.correct else '✘'}</td></tr>"
+        )
+    noise = "no noise" if snr_db is None else f"SNR {snr_db:g} dB"
+    title = f"epicycle demo — {html.escape(gearset.name)}"
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{title}</title>
+<style>body{{font-family:system-ui,sans-serif;margin:2em auto;max-width:900px}}
+table{{border-collapse:collapse;width:100%}}td,th{{border:1px solid #ccc;padding:.3em .5em}}
+th{{background:#f3f3f3}}</style></head><body>
+<h1>{title}</h1>
+<p>Simulated {duration_s:g} s records ({noise}), each diagnosed against the healthy one.</p>
+<table id="cases"><tr><th>case</th><th>fault</th><th>verdict</th><th>stage</th><th>gear</th>
+<th>confidence</th><th>impulse interval</th><th>right?</th></tr>
+{chr(10).join(rows)}
+</table></body></html>
+"""
+    (out / SUMMARY_PAGE).write_text(page, encoding="utf-8")

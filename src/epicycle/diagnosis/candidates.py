@@ -1,0 +1,123 @@
+"""What a damaged gear of a gear set would show: the candidates a diagnosis weighs.
+
+Every gear is a candidate: each sun, each ring, each planet group. Its signature comes
+from the gear set's kinematics and geometry, never from a table:
+
+* the fault characteristic frequency with which the damaged tooth meets its mating gears
+  (the envelope shows its harmonics, the spectrum shows it as sidebands of the mesh
+  harmonics of the stage the gear works in);
+* for a planet, the two impulses a damaged tooth makes per planet revolution, one in each
+  mesh, a fixed interval apart (Li et al. 2017, eqs. 12–17): the interval is what tells
+  planet groups of one stage apart when they share a fault frequency.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+__all__ = ["Candidate", "candidates", "healthy_envelope_lines_hz"]
+
+CandidateKind = Literal["sun", "ring", "planet"]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A gear that may be damaged, and what its damage would look like.
+
+    Attributes
+    ----------
+    member
+        Member or planet-group name (``"s1"``, ``"r"``, ``"p2r"``).
+    kind
+        ``"sun"``, ``"ring"`` or ``"planet"``.
+    stages
+        Stages whose meshes the gear works in (a ring shared by two stages is in both).
+    mesh_hz
+        Mesh frequency of each of those stages: the carriers of the gear's sidebands.
+    fault_hz
+        Fault characteristic frequency (Hz): how often one damaged tooth meets a mating
+        gear (planet: once per revolution relative to the carrier, in each of its meshes).
+    interval_s, period_s
+        For a planet: the time between the damaged tooth's contacts in its two meshes
+        (the shorter gap) and the planet period relative to the carrier. ``None`` for
+        suns and rings.
+    meshes
+        For a planet, the two meshes in the order the tooth meets them across the
+        shorter gap.
+    """
+
+    member: str
+    kind: CandidateKind
+    stages: tuple[str, ...]
+    mesh_hz: tuple[float, ...]
+    fault_hz: float
+    interval_s: float | None = None
+    period_s: float | None = None
+    meshes: tuple[str, ...] = ()
+
+
+def candidates(gearset) -> tuple[Candidate, ...]:
+    """Every gear of ``gearset`` that a diagnosis can name, with its fault signature."""
+    frequencies = gearset.fault_frequencies_hz
+    mesh_hz = {sid: s.mesh_frequency_hz for sid, s in gearset.kinematics.stages.items()}
+    timing = gearset.planet_fault_timing
+    out: list[Candidate] = []
+    central: dict[str, list[str]] = {}
+    for sid, stage in gearset.stages.items():
+        central.setdefault(stage.sun, []).append(sid)
+        central.setdefault(stage.ring, []).append(sid)
+        for group in stage.planet_groups:
+            t = timing[group.name]
+            out.append(
+                Candidate(
+                    member=group.name,
+                    kind="planet",
+                    stages=(sid,),
+                    mesh_hz=(mesh_hz[sid],),
+                    fault_hz=frequencies[group.name],
+                    interval_s=t.interval_s,
+                    period_s=t.period_s,
+                    meshes=t.meshes,
+                )
+            )
+    rings = {stage.ring for stage in gearset.stages.values()}
+    for member, sids in central.items():
+        out.append(
+            Candidate(
+                member=member,
+                kind="ring" if member in rings else "sun",
+                stages=tuple(sids),
+                mesh_hz=tuple(mesh_hz[s] for s in sids),
+                fault_hz=frequencies[member],
+            )
+        )
+    return tuple(out)
+
+
+def healthy_envelope_lines_hz(gearset, up_to_hz: float, *, harmonics: int = 10) -> list[float]:
+    """Envelope lines a healthy gear set makes by itself, up to ``up_to_hz``.
+
+    The envelope of a healthy compound set beats at the differences of the stages' mesh
+    harmonics, |a·f_i − b·f_j| (li2017: multiples of 182 − 168 = 14 Hz), and at multiples
+    of each mesh frequency; a sensor that planets pass also sees the planet-pass
+    frequency N·f_carrier of each stage and its harmonics. A fault harmonic that falls on
+    one of these lines is no evidence of damage by itself.
+    """
+    kin = gearset.kinematics
+    meshes = [s.mesh_frequency_hz for s in kin.stages.values()]
+    lines: set[float] = set()
+    for i, fi in enumerate(meshes):
+        lines.update(k * fi for k in range(1, harmonics + 1))
+        for fj in meshes[i + 1 :]:
+            lines.update(
+                abs(a * fi - b * fj)
+                for a in range(1, harmonics + 1)
+                for b in range(1, harmonics + 1)
+            )
+    for stage in gearset.stages.values():
+        carrier_hz = abs(kin.members[stage.carrier].speed_hz)
+        passing = stage.planet_count * carrier_hz
+        if passing > 0:
+            lines.update(k * passing for k in range(1, int(up_to_hz / passing) + 1))
+    return sorted(f for f in lines if 0.0 < f <= up_to_hz)

@@ -1,0 +1,366 @@
+"""From features to a verdict: healthy or damaged, which stage, which gear, and why.
+
+The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as evidence:
+
+1. **Is there damage?** A damaged tooth makes the signal impulsive: the kurtogram's
+   maximum must stand ``KURTOSIS_SIGNIFICANCE`` standard deviations above what Gaussian
+   noise gives in a band of that width (a healthy set's deterministic mesh vibration and
+   noise stay below about 5; a missing tooth gives 18 or more at -10 dB SNR). Its fault
+   characteristic frequency then shows in the envelope of that band as a comb of
+   harmonics carrying a real share of the envelope power. A candidate is *detected* when
+   at least 60 % of its usable harmonics (those not on a line the healthy set makes
+   itself) are significant peaks and the comb holds at least ``DETECTION_FRACTION`` of the
+   envelope power around it. With a
+   baseline record of the healthy machine, the comb must in addition hold clearly more
+   power than in the baseline (``BASELINE_GAIN``).
+2. **Which stage?** The stage of the strongest detected comb; the sidebands of the mesh
+   harmonics (when computed) and the impulse period must agree.
+3. **Which gear?** Gears whose fault frequencies the envelope cannot tell apart (the
+   p2s and p2r planets of li2017 share 8.667 Hz) are told apart by the interval between
+   the two impulses of a pair: the candidate whose damaged-tooth interval (eqs. 12–17)
+   matches the measured one. The impulses mark where the damaged tooth's single-contact
+   gap is, up to about a quarter of a mesh period from the pitch point the interval is
+   defined at: that is the model tolerance.
+
+The confidence is the product of the three steps' scores (each in 0…1); for a healthy
+verdict it is one minus the strongest candidate's damage score.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from epicycle.diagnosis.candidates import Candidate
+from epicycle.diagnosis.features import Features, HarmonicComb
+
+__all__ = ["DETECTION_FRACTION", "Diagnosis", "Finding", "decide"]
+
+DETECTION_FRACTION = 0.05
+KURTOSIS_SIGNIFICANCE = 10.0
+DETECTION_HARMONIC_SHARE = 0.6
+FULL_SCORE_FRACTION = 0.2
+BASELINE_GAIN = 2.0
+INTERVAL_TOLERANCE_MESH_PERIODS = 0.25
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One step of the reasoning: what was measured, what was expected, and what it says."""
+
+    step: str
+    statement: str
+    supports: bool
+    score: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "step": self.step,
+            "statement": self.statement,
+            "supports": self.supports,
+            "score": round(self.score, 4),
+        }
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """The verdict on one record, with the evidence behind it.
+
+    Attributes
+    ----------
+    verdict
+        ``"healthy"`` or ``"damaged"``.
+    stage
+        The damaged stage (``"1"``, ``"2"``…), or ``None`` when healthy or when the damaged
+        gear (a ring shared by stages) belongs to several.
+    member
+        The damaged gear (``"s1"``, ``"r"``, a planet group such as ``"p2r"``) or ``None``.
+    confidence
+        0…1, see the module docstring.
+    findings
+        The evidence, step by step.
+    features
+        The features of the record.
+    baseline
+        The features of the baseline record, if one was given.
+    gearset_name, speed_rpm
+        What the record was interpreted with.
+    """
+
+    verdict: str
+    stage: str | None
+    member: str | None
+    confidence: float
+    findings: tuple[Finding, ...]
+    features: Features = field(repr=False)
+    baseline: Features | None = field(default=None, repr=False)
+    gearset_name: str = ""
+    speed_rpm: float = 0.0
+
+    @property
+    def envelope_peaks_hz(self) -> list[float]:
+        """Significant envelope peaks at fault harmonics (of the named gear, if damaged)."""
+        combs = self.features.combs
+        chosen = [combs[self.member]] if self.member else list(combs.values())
+        peaks = {
+            round(float(f), 4)
+            for comb in chosen
+            for f, counted in zip(comb.harmonics_hz, comb.counted, strict=True)
+            if counted
+        }
+        return sorted(peaks)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary (the object ``epicycle diagnose --json`` prints)."""
+        k = self.features.kurtogram
+        pairs = self.features.pairs
+        return {
+            "verdict": self.verdict,
+            "stage": self.stage,
+            "member": self.member,
+            "confidence": round(self.confidence, 4),
+            "impulse_period_s": None if pairs is None else pairs.period_s,
+            "impulse_interval_s": None if pairs is None else pairs.interval_s,
+            "impulse_period_std_s": None if pairs is None else pairs.period_std_s,
+            "impulse_interval_std_s": None if pairs is None else pairs.interval_std_s,
+            "kurtogram": {
+                "level": round(float(k.level), 3),
+                "fc_hz": float(k.fc_hz),
+                "bw_hz": float(k.bw_hz),
+                "kmax": float(k.kmax),
+            },
+            "envelope_band_hz": [float(b) for b in self.features.band_hz],
+            "envelope_peaks_hz": self.envelope_peaks_hz,
+            "candidates": {m: _comb_summary(c) for m, c in self.features.combs.items()},
+            "findings": [f.to_dict() for f in self.findings],
+            "record": {
+                "fs_hz": self.features.fs_hz,
+                "duration_s": self.features.duration_s,
+                "baseline": self.baseline is not None,
+            },
+            "gearset": self.gearset_name,
+            "speed_rpm": self.speed_rpm,
+        }
+
+
+def _comb_summary(comb: HarmonicComb) -> dict[str, Any]:
+    return {
+        "fault_hz": comb.fault_hz,
+        "harmonics_counted": comb.n_counted,
+        "harmonics_usable": comb.n_usable,
+        "envelope_fraction": round(comb.fraction, 4),
+    }
+
+
+def _damage_score(comb: HarmonicComb) -> float:
+    if comb.n_usable == 0:
+        return 0.0
+    return min(1.0, comb.fraction / FULL_SCORE_FRACTION) * comb.n_counted / comb.n_usable
+
+
+def _detected(comb: HarmonicComb, baseline: HarmonicComb | None) -> bool:
+    if comb.n_usable == 0:
+        return False
+    enough = comb.n_counted >= max(2, math.ceil(DETECTION_HARMONIC_SHARE * comb.n_usable))
+    strong = comb.fraction >= DETECTION_FRACTION
+    if baseline is not None:
+        strong = strong and comb.power > BASELINE_GAIN * baseline.power
+    return enough and strong
+
+
+def _same_frequency(a: Candidate, b: Candidate, resolution_hz: float) -> bool:
+    return abs(a.fault_hz - b.fault_hz) <= max(2 * resolution_hz, 1e-6 * a.fault_hz)
+
+
+def _interval_tolerance_s(candidate: Candidate, gearset) -> float:
+    mesh_hz = gearset.kinematics.stages[candidate.stages[0]].mesh_frequency_hz
+    return INTERVAL_TOLERANCE_MESH_PERIODS / mesh_hz
+
+
+def _interval_likelihoods(features: Features, group: list[Candidate], gearset) -> dict[str, float]:
+    pairs = features.pairs
+    assert pairs is not None
+    out = {}
+    for c in group:
+        sigma = math.hypot(pairs.interval_std_s, _interval_tolerance_s(c, gearset))
+        out[c.member] = math.exp(-0.5 * ((pairs.interval_s - c.interval_s) / sigma) ** 2)
+    return out
+
+
+def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosis:
+    strongest = max(features.combs.values(), key=_damage_score)
+    score = _damage_score(strongest)
+    findings.append(
+        Finding(
+            "damage",
+            f"no fault characteristic frequency dominates the envelope: the strongest comb, "
+            f"{strongest.member} at {strongest.fault_hz:.3f} Hz, has {strongest.n_counted} of "
+            f"{strongest.n_usable} usable harmonics and {100 * strongest.fraction:.1f} % of "
+            f"the envelope power (damage needs {100 * DETECTION_FRACTION:.0f} %)",
+            supports=True,
+            score=1.0 - score,
+        )
+    )
+    return Diagnosis(
+        verdict="healthy",
+        stage=None,
+        member=None,
+        confidence=1.0 - score,
+        findings=tuple(findings),
+        features=features,
+        **context,
+    )
+
+
+def decide(
+    features: Features, gearset, *, baseline: Features | None = None, speed_rpm: float = 0.0
+) -> Diagnosis:
+    """The diagnosis of a record from its features (see the module docstring)."""
+    context = {"baseline": baseline, "gearset_name": gearset.name, "speed_rpm": speed_rpm}
+    findings: list[Finding] = []
+    k = features.kurtogram
+    findings.append(
+        Finding(
+            "band",
+            f"the kurtogram is highest (kurtosis {k.kmax:.2f}) at level {k.level:.1f}, "
+            f"{k.fc_hz:.0f} Hz ± {k.bw_hz / 2:.0f} Hz: the envelope is taken there",
+            supports=True,
+            score=1.0,
+        )
+    )
+    z = features.kurtosis_significance
+    if z < KURTOSIS_SIGNIFICANCE:
+        findings.append(
+            Finding(
+                "impulsiveness",
+                f"no band is impulsive: the kurtogram's maximum is {z:.1f} standard deviations "
+                f"of Gaussian noise's (damage needs {KURTOSIS_SIGNIFICANCE:g})",
+                supports=True,
+                score=1.0,
+            )
+        )
+        return _healthy(features, findings, **context)
+    base = baseline.combs if baseline is not None else {}
+    detected = [
+        features.candidates[m] for m, comb in features.combs.items() if _detected(comb, base.get(m))
+    ]
+    if not detected:
+        return _healthy(features, findings, **context)
+
+    resolution = 1.0 / features.duration_s
+    best = max(detected, key=lambda c: _damage_score(features.combs[c.member]))
+    comb = features.combs[best.member]
+    detect_score = _damage_score(comb)
+    gain = ""
+    if baseline is not None:
+        ratio = comb.power / max(base[best.member].power, np.finfo(float).tiny)
+        gain = f", {10 * math.log10(ratio):.1f} dB above the baseline"
+    group = [c for c in features.candidates.values() if _same_frequency(c, best, resolution)]
+    findings.append(
+        Finding(
+            "damage",
+            f"the envelope shows {comb.n_counted} of {comb.n_usable} usable harmonics of "
+            f"{comb.fault_hz:.3f} Hz, the fault frequency of "
+            f"{' and '.join(c.member for c in group)}, holding {100 * comb.fraction:.1f} % "
+            f"of the envelope power{gain}",
+            supports=True,
+            score=detect_score,
+        )
+    )
+    others = [c for c in detected if c not in group and not set(c.stages) & set(best.stages)]
+    stage_score = 1.0
+    if others:
+        rival = max(_damage_score(features.combs[c.member]) for c in others)
+        stage_score = max(0.0, 1.0 - rival / detect_score)
+    stages = sorted({s for c in group for s in c.stages})
+    stage = stages[0] if len(stages) == 1 else None
+    findings.append(
+        Finding(
+            "stage",
+            f"{comb.fault_hz:.3f} Hz is the fault frequency of "
+            f"{', '.join(c.member for c in group)} (stage {', '.join(stages)})"
+            + (
+                f"; a weaker comb of another stage ({', '.join(c.member for c in others)}) "
+                "lowers the confidence"
+                if others
+                else ""
+            ),
+            supports=not others,
+            score=stage_score,
+        )
+    )
+
+    member, member_score = _member(features, group, gearset, findings)
+    if member is not None:
+        chosen = features.candidates[member]
+        stage = chosen.stages[0] if len(chosen.stages) == 1 else None
+    return Diagnosis(
+        verdict="damaged",
+        stage=stage,
+        member=member,
+        confidence=detect_score * stage_score * member_score,
+        findings=tuple(findings),
+        features=features,
+        **context,
+    )
+
+
+def _member(
+    features: Features, group: list[Candidate], gearset, findings: list[Finding]
+) -> tuple[str | None, float]:
+    """Which gear of a group with one fault frequency: by the impulse-pair interval."""
+    planets = [c for c in group if c.kind == "planet"]
+    pairs = features.pairs
+    if len(group) == 1 and not planets:
+        return group[0].member, 1.0
+    if pairs is None:
+        if len(group) == 1:
+            findings.append(
+                Finding(
+                    "member",
+                    f"no impulse pairs to confirm it: {features.pairs_note}",
+                    supports=False,
+                    score=0.7,
+                )
+            )
+            return group[0].member, 0.7
+        findings.append(
+            Finding(
+                "member",
+                f"{', '.join(c.member for c in group)} share the fault frequency and no "
+                f"impulse pairs were found to tell them apart ({features.pairs_note})",
+                supports=False,
+                score=1.0 / len(group),
+            )
+        )
+        return None, 1.0 / len(group)
+    likelihood = _interval_likelihoods(features, planets, gearset)
+    member = max(likelihood, key=likelihood.__getitem__)
+    total = sum(likelihood.values())
+    chosen = features.candidates[member]
+    period_ok = abs(pairs.period_s - chosen.period_s) <= 3 * pairs.period_std_s + 0.01 * (
+        chosen.period_s
+    )
+    fit = likelihood[member]
+    score = (fit / total if total > 0 else 0.0) * min(1.0, fit / math.exp(-0.5 * 2.0**2))
+    score *= 1.0 if period_ok else 0.5
+    expected = ", ".join(
+        f"{c.member} {1e3 * c.interval_s:.1f} ms ({' → '.join(c.meshes)})" for c in planets
+    )
+    findings.append(
+        Finding(
+            "member",
+            f"impulse pairs repeat every {1e3 * pairs.period_s:.1f} ± "
+            f"{1e3 * pairs.period_std_s:.1f} ms (planet period of {member}: "
+            f"{1e3 * chosen.period_s:.1f} ms) with {1e3 * pairs.interval_s:.1f} ± "
+            f"{1e3 * pairs.interval_std_s:.1f} ms between the two impulses; expected "
+            f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen, gearset):.1f} ms "
+            "(a quarter mesh period)",
+            supports=fit > math.exp(-0.5 * 3.0**2) and period_ok,
+            score=min(1.0, score),
+        )
+    )
+    return member, min(1.0, score)

@@ -1,0 +1,234 @@
+"""The fault features of one record, for every candidate gear (Li et al. 2017, Section 5).
+
+The chain is the paper's: the fast kurtogram picks the band where the signal is most
+impulsive; the envelope of that band shows the fault characteristic frequency of the
+damaged gear as a comb of harmonics; the impulse pairs in that envelope give the planet
+period and the interval between the damaged tooth's two contacts; and the spectrum shows
+the fault frequency as sidebands of the mesh harmonics of the stage that carries it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from epicycle.diagnosis.candidates import Candidate, candidates, healthy_envelope_lines_hz
+from epicycle.signal.envelope import envelope, find_peaks_at, squared_envelope_spectrum
+from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs
+from epicycle.signal.kurtogram import Kurtogram, fast_kurtogram
+
+__all__ = ["Features", "HarmonicComb", "extract_features", "max_kurtogram_level"]
+
+COMB_HARMONICS = 5
+# Half-width of the search for a fault harmonic, as a fraction of its frequency: the
+# speed a user states is rarely known better than this.
+SPEED_TOLERANCE = 0.004
+PEAK_SIGNIFICANCE = 3.0
+PAIR_PERIOD_MARGIN = 0.15
+
+
+@dataclass(frozen=True)
+class HarmonicComb:
+    """The harmonics k·f_fault (k = 1…5) of one candidate in the squared envelope spectrum.
+
+    Attributes
+    ----------
+    member, fault_hz
+        The candidate and its fault characteristic frequency.
+    harmonics_hz
+        The harmonics looked at.
+    present
+        Whether each is a significant peak (local maximum above 3× the local floor).
+    ambiguous
+        Whether each falls on a line the healthy gear set makes by itself (mesh beats,
+        planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`):
+        such a harmonic is not counted as evidence.
+    ratio
+        Peak over local floor, per harmonic.
+    power
+        Envelope power in the present, unambiguous harmonics (sum of their peak bins ±1).
+    fraction
+        ``power`` over all envelope power between 0.5·f_fault and 5.5·f_fault: how much of
+        the envelope the comb explains.
+    """
+
+    member: str
+    fault_hz: float
+    harmonics_hz: NDArray
+    present: NDArray
+    ambiguous: NDArray
+    ratio: NDArray
+    power: float
+    fraction: float
+
+    @property
+    def counted(self) -> NDArray:
+        """Harmonics that count as evidence: present and not a healthy line."""
+        return self.present & ~self.ambiguous
+
+    @property
+    def n_counted(self) -> int:
+        return int(np.count_nonzero(self.counted))
+
+    @property
+    def n_usable(self) -> int:
+        """Harmonics that could count (not on a healthy line)."""
+        return int(np.count_nonzero(~self.ambiguous))
+
+
+@dataclass(frozen=True)
+class Features:
+    """Everything the diagnosis reads from one record.
+
+    Attributes
+    ----------
+    fs_hz, duration_s
+        Sampling frequency and record length.
+    record
+        The record itself (mean removed).
+    kurtogram
+        The fast kurtogram of the record.
+    band_hz
+        The band the envelope is taken in (the kurtogram's optimum).
+    envelope
+        Envelope of the band-passed record, at ``fs_hz``.
+    ses_hz, ses
+        Squared envelope spectrum of that band.
+    combs
+        :class:`HarmonicComb` of every candidate, by member.
+    pairs
+        Impulse pairs in the envelope, searched for around the planet periods (``None``
+        if the gear set has no planets or too few impulses were found; see
+        ``pairs_note``).
+    pairs_note
+        Why ``pairs`` is ``None``, else empty.
+    candidates
+        The candidates, by member.
+    """
+
+    fs_hz: float
+    duration_s: float
+    record: NDArray = field(repr=False)
+    kurtogram: Kurtogram
+    band_hz: tuple[float, float]
+    envelope: NDArray = field(repr=False)
+    ses_hz: NDArray = field(repr=False)
+    ses: NDArray = field(repr=False)
+    combs: dict[str, HarmonicComb]
+    pairs: ImpulsePairs | None
+    pairs_note: str
+    candidates: dict[str, Candidate]
+
+    @property
+    def kurtosis_significance(self) -> float:
+        """The kurtogram's maximum in standard deviations of its estimate for Gaussian noise.
+
+        For a complex band signal of n samples the classical kurtosis of Gaussian noise has
+        a standard deviation of 2/√n (Antoni 2006); a band at level k holds N/2^k samples.
+        """
+        k = self.kurtogram
+        n_band = self.record.size / 2.0**k.level
+        return float(k.kmax / (2.0 / math.sqrt(n_band)))
+
+
+def max_kurtogram_level(n_samples: int, nlevel: int = 8) -> int:
+    """The deepest kurtogram level (at most ``nlevel``) a record of this length allows."""
+    return max(1, min(nlevel, int(math.log2(n_samples)) - 7))
+
+
+def _comb(
+    member: str,
+    fault_hz: float,
+    ses_hz: NDArray,
+    ses: NDArray,
+    healthy_lines: NDArray,
+    resolution_hz: float,
+) -> HarmonicComb:
+    harmonics = fault_hz * np.arange(1, COMB_HARMONICS + 1)
+    tolerance = np.maximum(1.5 * resolution_hz, SPEED_TOLERANCE * harmonics)
+    checks = [
+        find_peaks_at(ses_hz, ses, [h], tolerance_hz=float(tol), significance=PEAK_SIGNIFICANCE)
+        for h, tol in zip(harmonics, tolerance, strict=True)
+    ]
+    present = np.array([c.present[0] for c in checks])
+    ratio = np.array([c.ratio[0] for c in checks])
+    found = np.array([c.frequencies_hz[0] for c in checks])
+    ambiguous = np.array(
+        [
+            healthy_lines.size > 0
+            and float(np.min(np.abs(healthy_lines - h))) <= tol + resolution_hz
+            for h, tol in zip(harmonics, tolerance, strict=True)
+        ]
+    )
+    power = 0.0
+    for f, counted in zip(found, present & ~ambiguous, strict=True):
+        if counted:
+            i = int(np.argmin(np.abs(ses_hz - f)))
+            power += float(np.sum(ses[max(i - 1, 0) : i + 2]))
+    in_range = (ses_hz >= 0.5 * fault_hz) & (ses_hz <= (COMB_HARMONICS + 0.5) * fault_hz)
+    total = float(np.sum(ses[in_range]))
+    return HarmonicComb(
+        member=member,
+        fault_hz=fault_hz,
+        harmonics_hz=harmonics,
+        present=present,
+        ambiguous=ambiguous,
+        ratio=ratio,
+        power=power,
+        fraction=power / total if total > 0 else 0.0,
+    )
+
+
+def _envelope_band(kurtogram: Kurtogram, fs: float) -> tuple[float, float]:
+    nyquist = fs / 2.0
+    low = max(kurtogram.fc_hz - kurtogram.bw_hz / 2.0, 0.0)
+    high = min(kurtogram.fc_hz + kurtogram.bw_hz / 2.0, nyquist)
+    # a band touching 0 Hz or Nyquist is taken open-ended there (no filter edge at the rim)
+    return (0.0 if low <= 1e-9 * fs else low, nyquist if high >= nyquist * (1 - 1e-9) else high)
+
+
+def _pairs(env: NDArray, fs: float, planets: list[Candidate]) -> tuple[ImpulsePairs | None, str]:
+    if not planets:
+        return None, "the gear set has no planets"
+    periods = [c.period_s for c in planets if c.period_s]
+    search = ((1 - PAIR_PERIOD_MARGIN) * min(periods), (1 + PAIR_PERIOD_MARGIN) * max(periods))
+    try:
+        return find_impulse_pairs(env, fs, period_range_s=search), ""
+    except ValueError as exc:
+        return None, str(exc)
+
+
+def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Features:
+    """The fault features of record ``x`` (sampled at ``fs``) for every gear of ``gearset``.
+
+    ``x`` must already be checked (finite, long enough; see
+    :func:`epicycle.diagnosis.diagnose`). ``gearset`` carries the operating speed the
+    record was taken at.
+    """
+    found = {c.member: c for c in candidates(gearset)}
+    kurtogram = fast_kurtogram(x, fs, nlevel=max_kurtogram_level(x.size, nlevel))
+    band = _envelope_band(kurtogram, fs)
+    env = envelope(x, fs, band=band)
+    ses_hz, ses = squared_envelope_spectrum(x, fs, band=band)
+    resolution = fs / x.size
+    top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found.values())
+    lines = np.asarray(healthy_envelope_lines_hz(gearset, top))
+    combs = {m: _comb(m, c.fault_hz, ses_hz, ses, lines, resolution) for m, c in found.items()}
+    pairs, note = _pairs(env, fs, [c for c in found.values() if c.kind == "planet"])
+    return Features(
+        fs_hz=fs,
+        duration_s=x.size / fs,
+        record=x,
+        kurtogram=kurtogram,
+        band_hz=band,
+        envelope=env,
+        ses_hz=ses_hz,
+        ses=ses,
+        combs=combs,
+        pairs=pairs,
+        pairs_note=note,
+        candidates=found,
+    )

@@ -1,0 +1,127 @@
+"""The diagnosis of one record: checks, features, decision."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from epicycle.diagnosis.candidates import candidates
+from epicycle.diagnosis.decision import Diagnosis, decide
+from epicycle.diagnosis.features import extract_features
+from epicycle.signal.checks import check_fs
+
+__all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
+
+# Frequency bins needed between two fault frequencies for the envelope to tell them apart
+# (a Hann-windowed line spreads over ±2 bins; its peak is resolved from a neighbour 2 bins
+# away).
+RESOLVING_BINS = 2.0
+PAIR_PERIODS = 8
+MESH_HARMONICS = 3
+
+
+class DiagnosisError(ValueError):
+    """A record that cannot be diagnosed as asked; the message says why and what is needed."""
+
+
+def required_duration_s(gearset) -> tuple[float, str]:
+    """Shortest record that resolves the gear set's fault signatures, and why.
+
+    Two fault frequencies f_a ≠ f_b are resolved by a record of ``2 / |f_a − f_b|`` seconds
+    (two frequency bins), and the impulse pairs of a planet need ``8`` planet periods.
+    """
+    found = candidates(gearset)
+    freqs = sorted({round(c.fault_hz, 9) for c in found})
+    need, why = 0.0, ""
+    for a, b in itertools.pairwise(freqs):
+        t = RESOLVING_BINS / (b - a)
+        if t > need:
+            need, why = t, f"to tell the fault frequencies {a:.3f} Hz and {b:.3f} Hz apart"
+    periods = [c.period_s for c in found if c.period_s]
+    if periods and PAIR_PERIODS * max(periods) > need:
+        need = PAIR_PERIODS * max(periods)
+        why = f"for {PAIR_PERIODS} planet periods of {max(periods):.4f} s (impulse pairs)"
+    return need, why
+
+
+def _check_sampling(x: np.ndarray, fs: float, gearset, *, label: str) -> None:
+    top = MESH_HARMONICS * max(s.mesh_frequency_hz for s in gearset.kinematics.stages.values())
+    if fs < 2 * top:
+        raise DiagnosisError(
+            f"{label}: fs = {fs:g} Hz is below twice the highest mesh harmonic examined "
+            f"({MESH_HARMONICS} × mesh frequency = {top:g} Hz): sample at ≥ {2 * top:g} Hz"
+        )
+    need, why = required_duration_s(gearset)
+    have = x.size / fs
+    if have < need:
+        raise DiagnosisError(
+            f"{label}: the record is {have:.3g} s long; at least {need:.3g} s is needed {why}"
+        )
+
+
+def _as_record(x: ArrayLike, fs: float, label: str) -> tuple[np.ndarray, float]:
+    fs = check_fs(fs)
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim != 1 or arr.size < 16:
+        raise DiagnosisError(f"{label}: need a 1-D signal of at least 16 samples, got {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        raise DiagnosisError(
+            f"{label}: {int(bad.sum())} samples are NaN or infinite (first at index "
+            f"{int(np.argmax(bad))})"
+        )
+    if np.ptp(arr) <= 1e-12 * max(float(np.max(np.abs(arr))), np.finfo(float).tiny):
+        raise DiagnosisError(f"{label}: the signal is constant: there is nothing to diagnose")
+    return arr - arr.mean(), fs
+
+
+def diagnose(
+    x: ArrayLike,
+    fs: float,
+    gearset,
+    *,
+    baseline: ArrayLike | None = None,
+    baseline_fs: float | None = None,
+    nlevel: int = 8,
+) -> Diagnosis:
+    """Diagnose a gear set from a vibration record (Li et al. 2017's method, automated).
+
+    Parameters
+    ----------
+    x
+        The record (any sensor channel; acceleration in any unit).
+    fs
+        Its sampling frequency (Hz).
+    gearset
+        The gear set, at the operating speed the record was taken at
+        (``gearset.with_operating(input_speed_rpm=…)``).
+    baseline, baseline_fs
+        Optional record of the same machine in a healthy state, at the same speed (its
+        ``fs`` defaults to ``fs``): damage is then judged relative to it.
+    nlevel
+        Deepest kurtogram level (reduced for short records).
+
+    Returns
+    -------
+    Diagnosis
+        Verdict, stage, member, confidence and the evidence.
+
+    Raises
+    ------
+    DiagnosisError
+        For an empty, constant or non-finite record, a record too short to resolve the
+        gear set's fault frequencies (the message gives the length needed), or ``fs`` below
+        twice the highest mesh harmonic examined.
+    """
+    arr, fs = _as_record(x, fs, "record")
+    _check_sampling(arr, fs, gearset, label="record")
+    features = extract_features(arr, fs, gearset, nlevel=nlevel)
+    base = None
+    if baseline is not None:
+        b, bfs = _as_record(baseline, fs if baseline_fs is None else baseline_fs, "baseline")
+        _check_sampling(b, bfs, gearset, label="baseline")
+        base = extract_features(b, bfs, gearset, nlevel=nlevel)
+    speed_rpm = gearset.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
+    return decide(features, gearset, baseline=base, speed_rpm=float(speed_rpm))

@@ -1,0 +1,222 @@
+"""The figures of a diagnosis (after Li et al. 2017, Figs. 13–16).
+
+Each function takes a :class:`~epicycle.diagnosis.Diagnosis` and returns a matplotlib
+figure; nothing is computed here that the diagnosis did not already decide.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from epicycle.plotting import load_pyplot
+from epicycle.signal.spectrum import amplitude_spectrum
+
+__all__ = [
+    "FIGURES",
+    "plot_envelope_spectrum",
+    "plot_impulse_pairs",
+    "plot_kurtogram",
+    "plot_signal",
+    "plot_zoom_spectrum",
+]
+
+ZOOM_SIDEBANDS = 6
+
+
+def _title(diagnosis) -> str:
+    if diagnosis.verdict == "healthy":
+        return "healthy"
+    where = f"stage {diagnosis.stage}, " if diagnosis.stage else ""
+    return f"damaged: {where}{diagnosis.member}"
+
+
+def _focus(diagnosis):
+    """The candidates the figures mark: the diagnosed gear, else one planet group a stage."""
+    cands = diagnosis.features.candidates
+    if diagnosis.member:
+        return [cands[diagnosis.member]]
+    seen, out = set(), []
+    for c in cands.values():
+        if c.kind == "planet" and c.stages[0] not in seen:
+            seen.add(c.stages[0])
+            out.append(c)
+    return out
+
+
+def plot_signal(diagnosis):
+    """The record and the band-passed envelope the diagnosis read (Figs. 13 and 15a)."""
+    plt = load_pyplot()
+    f = diagnosis.features
+    t = np.arange(f.record.size) / f.fs_hz
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 5.2))
+    ax1.plot(t, f.record, lw=0.5, color="C0")
+    ax1.set_title(f"Record ({f.duration_s:.2f} s at {f.fs_hz:g} Hz)", fontsize=10)
+    ax1.set_xlabel("time (s)")
+    ax1.set_ylabel("amplitude")
+    span = _pair_window_s(diagnosis)
+    n = min(f.record.size, int(span * f.fs_hz))
+    ax2.plot(t[:n], f.envelope[:n], lw=0.7, color="C3")
+    lo, hi = f.band_hz
+    ax2.set_title(f"Envelope of the {lo:.0f}–{hi:.0f} Hz band (kurtogram optimum)", fontsize=10)
+    ax2.set_xlabel("time (s)")
+    ax2.set_ylabel("envelope")
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{diagnosis.gearset_name} — {_title(diagnosis)}", fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
+def plot_kurtogram(diagnosis):
+    """The fast kurtogram with the band chosen (Fig. 14)."""
+    plt = load_pyplot()
+    k = diagnosis.features.kurtogram
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    rows = k.grid.shape[0]
+    image = ax.imshow(
+        k.grid, aspect="auto", cmap="viridis", interpolation="nearest",
+        extent=(0.0, k.fs / 2.0, rows, 0.0),
+    )  # fmt: skip
+    ax.set_yticks(np.arange(rows) + 0.5, [f"{v:.1f}" for v in k.levels])
+    ax.set_ylabel("level")
+    ax.set_xlabel("frequency (Hz)")
+    row = int(np.argmin(np.abs(k.levels - k.level)))
+    ax.add_patch(
+        plt.Rectangle((k.fc_hz - k.bw_hz / 2, row), k.bw_hz, 1.0, fill=False, ec="r", lw=1.5)
+    )
+    ax.set_title(
+        f"Fast kurtogram: K max = {k.kmax:.2f} at level {k.level:.1f}, "
+        f"fc = {k.fc_hz:.0f} Hz, bw = {k.bw_hz:.0f} Hz",
+        fontsize=10,
+    )
+    fig.colorbar(image, ax=ax, label="spectral kurtosis")
+    fig.tight_layout()
+    return fig
+
+
+def plot_envelope_spectrum(diagnosis):
+    """Squared envelope spectrum with the fault harmonics of the candidates (Fig. 15b)."""
+    plt = load_pyplot()
+    f = diagnosis.features
+    combs = f.combs
+    top = 6.0 * max(c.fault_hz for c in combs.values())
+    keep = (f.ses_hz > 0) & (f.ses_hz <= top)
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    ax.plot(f.ses_hz[keep], f.ses[keep], lw=0.8, color="k")
+    shown: dict[float, str] = {}
+    for comb in combs.values():
+        key = round(comb.fault_hz, 6)
+        shown[key] = f"{shown[key]}, {comb.member}" if key in shown else comb.member
+    for i, (freq, names) in enumerate(shown.items()):
+        colour = f"C{i % 10}"
+        for j, h in enumerate(freq * np.arange(1, 6)):
+            ax.axvline(h, color=colour, ls="--", lw=0.8, alpha=0.7,
+                       label=f"{names}: k·{freq:.3f} Hz" if j == 0 else None)  # fmt: skip
+    for comb in combs.values():
+        for h, counted in zip(comb.harmonics_hz, comb.counted, strict=True):
+            if counted:
+                i = int(np.argmin(np.abs(f.ses_hz - h)))
+                ax.plot(f.ses_hz[i], f.ses[i], "o", color="r", ms=4)
+    ax.set_xlim(0, top)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("squared envelope spectrum")
+    ax.set_title(
+        f"Envelope spectrum of the {f.band_hz[0]:.0f}–{f.band_hz[1]:.0f} Hz band "
+        "(red: significant fault harmonics)",
+        fontsize=10,
+    )
+    ax.legend(fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
+    """Spectrum around the mesh harmonics with the fault sidebands marked (Fig. 16)."""
+    plt = load_pyplot()
+    f = diagnosis.features
+    spectrum = amplitude_spectrum(f.record, f.fs_hz)
+    focus = _focus(diagnosis)
+    fig, axes = plt.subplots(
+        len(focus), len(harmonics), figsize=(3.2 * len(harmonics), 2.8 * len(focus)),
+        squeeze=False,
+    )  # fmt: skip
+    for row, cand in zip(axes, focus, strict=True):
+        mesh_hz = cand.mesh_hz[0]
+        for ax, k in zip(row, harmonics, strict=True):
+            centre = k * mesh_hz
+            zoom = spectrum.zoom(centre, (ZOOM_SIDEBANDS + 0.5) * cand.fault_hz)
+            ax.plot(zoom.freqs_hz, zoom.amplitude, lw=0.8, color="k")
+            ax.axvline(centre, color="C0", lw=1.0)
+            for m in range(1, ZOOM_SIDEBANDS + 1):
+                for side in (-1, 1):
+                    ax.axvline(centre + side * m * cand.fault_hz, color="C3", ls=":", lw=0.8)
+            ax.set_title(
+                f"{k}·{mesh_hz:g} Hz ± m·{cand.fault_hz:.3f} Hz ({cand.member})", fontsize=8
+            )
+            ax.tick_params(labelsize=7)
+            ax.set_xlabel("frequency (Hz)", fontsize=8)
+            ax.grid(alpha=0.3)
+    fig.suptitle("Mesh harmonics (blue) and fault sidebands (red)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _pair_window_s(diagnosis) -> float:
+    periods = [c.period_s for c in diagnosis.features.candidates.values() if c.period_s]
+    return 4.0 * max(periods) if periods else min(1.0, diagnosis.features.duration_s)
+
+
+def plot_impulse_pairs(diagnosis):
+    """The impulse pairs with the measured period and interval (the paper's Figs. 8–10, 15a)."""
+    plt = load_pyplot()
+    f = diagnosis.features
+    pairs = f.pairs
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    span = _pair_window_s(diagnosis)
+    n = min(f.record.size, int(span * f.fs_hz))
+    t = np.arange(n) / f.fs_hz
+    ax.plot(t, f.envelope[:n], lw=0.7, color="0.3")
+    if pairs is None:
+        ax.set_title(f"No impulse pairs: {f.pairs_note}", fontsize=9)
+    else:
+        first = pairs.first_phase_s % pairs.period_s
+        top = float(np.max(f.envelope[:n]))
+        k = 0
+        while first + k * pairs.period_s < span:
+            a = first + k * pairs.period_s
+            b = a + pairs.interval_s
+            ax.axvline(a, color="C0", lw=1.0)
+            ax.axvline(b, color="C3", lw=1.0)
+            ax.annotate("", xy=(b, 1.02 * top), xytext=(a, 1.02 * top),
+                        arrowprops={"arrowstyle": "<->", "lw": 0.8})  # fmt: skip
+            k += 1
+        ax.set_title(
+            f"Impulse pairs: period {1e3 * pairs.period_s:.1f} ms, interval "
+            f"{1e3 * pairs.interval_s:.1f} ± {1e3 * pairs.interval_std_s:.1f} ms "
+            f"(blue: first impulse, red: second)",
+            fontsize=9,
+        )
+        expected = "  ".join(
+            f"{c.member}: {1e3 * c.interval_s:.1f} ms"
+            for c in f.candidates.values()
+            if c.interval_s is not None
+        )
+        ax.text(0.01, 0.97, f"expected intervals — {expected}", transform=ax.transAxes,
+                fontsize=8, va="top")  # fmt: skip
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("envelope")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+FIGURES: dict[str, tuple[str, Callable]] = {
+    "signal": ("Record and band envelope", plot_signal),
+    "kurtogram": ("Fast kurtogram", plot_kurtogram),
+    "envelope_spectrum": ("Envelope spectrum", plot_envelope_spectrum),
+    "zoom_spectrum": ("Zoomed spectrum: mesh harmonics and sidebands", plot_zoom_spectrum),
+    "impulse_pairs": ("Impulse pairs", plot_impulse_pairs),
+}

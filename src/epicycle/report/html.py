@@ -1,0 +1,126 @@
+"""A self-contained HTML report of a diagnosis, with the same figures as PNG files.
+
+The page has no external resources: the figures are inlined as base64 PNG, the style is
+in the page, and the diagnosis itself is embedded as JSON (``<script id="diagnosis">``) so
+the page can be read by a person and by a program.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+from datetime import UTC, datetime
+from importlib.resources import files
+from pathlib import Path
+from string import Template
+
+from epicycle.plotting import load_pyplot
+from epicycle.report.figures import FIGURES
+
+__all__ = ["ReportExistsError", "report_files", "write_report"]
+
+REPORT_PAGE = "index.html"
+
+
+class ReportExistsError(FileExistsError):
+    """The report directory already holds report files; nothing was overwritten."""
+
+
+def report_files() -> list[str]:
+    """The names of the files a report writes."""
+    return [REPORT_PAGE, *(f"{name}.png" for name in FIGURES)]
+
+
+def _png(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    load_pyplot().close(fig)
+    return buffer.getvalue()
+
+
+def _findings_rows(diagnosis) -> str:
+    rows = []
+    for f in diagnosis.findings:
+        mark = "✔" if f.supports else "✘"
+        rows.append(
+            f"<tr><td>{html.escape(f.step)}</td><td>{html.escape(f.statement)}</td>"
+            f'<td class="{"yes" if f.supports else "no"}">{mark}</td><td>{f.score:.2f}</td></tr>'
+        )
+    return "\n".join(rows)
+
+
+def _candidate_rows(diagnosis) -> str:
+    rows = []
+    for member, comb in diagnosis.features.combs.items():
+        c = diagnosis.features.candidates[member]
+        interval = "—" if c.interval_s is None else f"{1e3 * c.interval_s:.1f}"
+        chosen = ' class="chosen"' if member == diagnosis.member else ""
+        rows.append(
+            f"<tr{chosen}><td>{html.escape(member)}</td><td>{c.kind}</td>"
+            f"<td>{', '.join(c.stages)}</td><td>{c.fault_hz:.3f}</td><td>{interval}</td>"
+            f"<td>{comb.n_counted} / {comb.n_usable}</td><td>{100 * comb.fraction:.1f} %</td></tr>"
+        )
+    return "\n".join(rows)
+
+
+def _summary(diagnosis) -> str:
+    if diagnosis.verdict == "healthy":
+        return "Healthy: no gear's fault signature stands out."
+    where = f" in stage {diagnosis.stage}" if diagnosis.stage else ""
+    return f"Damaged: {diagnosis.member}{where}."
+
+
+def write_report(diagnosis, directory: str | Path, *, overwrite: bool = False) -> Path:
+    """Write ``index.html`` and one PNG per figure into ``directory``; return the page's path.
+
+    Raises
+    ------
+    ReportExistsError
+        If ``directory`` already holds any of the report's files and ``overwrite`` is false.
+    """
+    out = Path(directory)
+    if out.exists() and not out.is_dir():
+        raise ReportExistsError(f"{out} exists and is not a directory")
+    clashes = [name for name in report_files() if (out / name).exists()]
+    if clashes and not overwrite:
+        raise ReportExistsError(
+            f"{out} already holds a report ({', '.join(clashes)}); choose another directory "
+            "or allow overwriting (--force)"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    sections = []
+    for name, (caption, draw) in FIGURES.items():
+        png = _png(draw(diagnosis))
+        (out / f"{name}.png").write_bytes(png)
+        data = base64.b64encode(png).decode("ascii")
+        sections.append(
+            f'<figure id="fig-{name}"><img class="plot" alt="{html.escape(caption)}" '
+            f'src="data:image/png;base64,{data}"><figcaption>{html.escape(caption)} '
+            f"(<code>{name}.png</code>)</figcaption></figure>"
+        )
+    from epicycle import __version__
+
+    record = diagnosis.features
+    page = Template(files("epicycle.report").joinpath("template.html").read_text("utf-8"))
+    text = page.substitute(
+        title=html.escape(f"epicycle diagnosis — {diagnosis.gearset_name}"),
+        summary=html.escape(_summary(diagnosis)),
+        verdict=diagnosis.verdict,
+        confidence=f"{diagnosis.confidence:.2f}",
+        gearset=html.escape(diagnosis.gearset_name),
+        speed=f"{diagnosis.speed_rpm:g}",
+        fs=f"{record.fs_hz:g}",
+        duration=f"{record.duration_s:.3f}",
+        baseline="yes" if diagnosis.baseline is not None else "no",
+        findings=_findings_rows(diagnosis),
+        candidates=_candidate_rows(diagnosis),
+        figures="\n".join(sections),
+        json=json.dumps(diagnosis.to_dict(), indent=1).replace("</", "<\\/"),
+        version=__version__,
+        created=datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+    )
+    page_path = out / REPORT_PAGE
+    page_path.write_text(text, encoding="utf-8")
+    return page_path

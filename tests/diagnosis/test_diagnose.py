@@ -1,0 +1,108 @@
+"""The diagnosis names the damaged planet group of li2017 from its simulated vibration.
+
+Li et al. 2017: a missing tooth on a p1 (stage 1), p2s or p2r planet (stage 2), at
+700 r/min and 200 N·m, sampled at 5120 Hz; the ring's rotational acceleration (the default
+channel). The stage follows from the fault frequency in the envelope (8 Hz for stage 1,
+8.667 Hz for stage 2), the planet of stage 2 from the impulse-pair interval (21.3 ms for
+p2s, 35.8 ms for p2r).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from epicycle.diagnosis import DiagnosisError, diagnose
+
+from li2017_cases import CASES, OPERATING_POINTS
+
+STAGE = {"p1": "1", "p2s": "2", "p2r": "2"}
+# The SNR is the record's RMS over the noise RMS. Below about -10 dB the envelope combs of
+# the weakest case (p2r) sink into the noise; see docs/diagnosis.md for the sweep.
+SNR_LIMIT_DB = -10.0
+
+
+def _diagnose(records, gearsets, point, case, snr_db=None, seed=0, baseline=None):
+    response = records[point, case]
+    if snr_db is not None:
+        response = response.with_noise(snr_db, seed)
+    base = None if baseline is None else records[point, baseline].with_noise(snr_db, seed + 1)
+    return diagnose(
+        response.channel("rot_acc:r"),
+        response.fs_hz,
+        gearsets[point],
+        baseline=None if base is None else base.channel("rot_acc:r"),
+    )
+
+
+@pytest.mark.parametrize("snr_db", [None, 10.0, 0.0, SNR_LIMIT_DB])
+@pytest.mark.parametrize("point", list(OPERATING_POINTS))
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_diagnosis_names_the_damaged_planet_group(records, gearsets, point, case, snr_db):
+    result = _diagnose(records, gearsets, point, case, snr_db)
+    if case == "healthy":
+        assert (result.verdict, result.stage, result.member) == ("healthy", None, None)
+    else:
+        assert (result.verdict, result.stage, result.member) == ("damaged", STAGE[case], case)
+    assert 0.0 <= result.confidence <= 1.0
+
+
+@pytest.mark.parametrize("case", ["p1", "p2s", "p2r"])
+def test_the_measured_impulse_interval_is_the_damaged_tooth_interval(records, gearsets, case):
+    # Table 1 (computed from the geometry): the impulses mark the damaged tooth's
+    # single-contact gap, within a quarter mesh period of the pitch point (<= 1.5 ms).
+    result = _diagnose(records, gearsets, "paper", case, snr_db=0.0)
+    timing = gearsets["paper"].planet_fault_timing[case]
+    assert result.features.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
+    assert result.features.pairs.period_s == pytest.approx(timing.period_s, rel=2e-3)
+    fault_hz = gearsets["paper"].fault_frequencies_hz[case]
+    assert result.envelope_peaks_hz[0] == pytest.approx(fault_hz, abs=0.3)
+
+
+@pytest.mark.parametrize("case", ["p1", "p2s", "p2r"])
+def test_a_weaker_fault_is_missed_rather_than_misplaced(records, gearsets, case):
+    # Far below the limit the evidence fades; the diagnosis must then not name a wrong gear.
+    result = _diagnose(records, gearsets, "paper", case, snr_db=SNR_LIMIT_DB - 10.0)
+    assert result.member in (None, case)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_relative_to_a_healthy_baseline(records, gearsets, case):
+    # The paper decides against the healthy machine; a healthy record against another
+    # healthy record (other noise) stays healthy.
+    result = _diagnose(records, gearsets, "paper", case, snr_db=0.0, baseline="healthy")
+    assert result.member == (None if case == "healthy" else case)
+    assert result.baseline is not None
+
+
+def test_the_json_summary_has_the_documented_keys(records, gearsets):
+    result = _diagnose(records, gearsets, "paper", "p2r", snr_db=10.0)
+    summary = json.loads(json.dumps(result.to_dict()))
+    assert {"verdict", "stage", "member", "confidence", "impulse_period_s",
+            "impulse_interval_s", "kurtogram", "envelope_peaks_hz"} <= set(summary)  # fmt: skip
+    assert set(summary["kurtogram"]) >= {"level", "fc_hz", "bw_hz", "kmax"}
+    assert (summary["verdict"], summary["stage"], summary["member"]) == ("damaged", "2", "p2r")
+
+
+def test_each_step_of_the_reasoning_is_kept_as_evidence(records, gearsets):
+    result = _diagnose(records, gearsets, "paper", "p2s", snr_db=0.0)
+    steps = [f.step for f in result.findings]
+    assert steps == ["band", "damage", "stage", "member"]
+    assert "21.3 ms" in result.findings[-1].statement
+
+
+@pytest.mark.parametrize(
+    ("signal", "fs", "says"),
+    [
+        (np.zeros(30000), 5120.0, "constant"),
+        (np.r_[np.ones(5), np.nan, np.ones(30000)], 5120.0, "1 samples are NaN"),
+        (np.random.default_rng(0).normal(size=5120), 5120.0, "at least 3 s is needed to tell"),
+        (np.random.default_rng(0).normal(size=4000), 1000.0, "below twice the highest mesh"),
+        (np.random.default_rng(0).normal(size=(2, 30000)), 5120.0, "1-D"),
+    ],
+)
+def test_records_that_cannot_be_diagnosed_say_why(li2017, signal, fs, says):
+    with pytest.raises(DiagnosisError, match=says):
+        diagnose(signal, fs, li2017)
