@@ -1,7 +1,16 @@
-"""Signal processing for fault detection: fast kurtogram, envelope analysis, impulse pairs."""
+"""Signal input and processing for fault detection: reading recorded signals, fast kurtogram,
+envelope analysis, impulse pairs."""
 
 from epicycle.signal.envelope import PeakCheck, envelope, find_peaks_at, squared_envelope_spectrum
 from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs, impulse_times
+from epicycle.signal.io import (
+    SUPPORTED_SUFFIXES,
+    Record,
+    SignalInputError,
+    check_samples,
+    list_channels,
+    read_signal,
+)
 from epicycle.signal.kurtogram import (
     Kurtogram,
     fast_kurtogram,
@@ -10,15 +19,21 @@ from epicycle.signal.kurtogram import (
 )
 
 __all__ = [
+    "SUPPORTED_SUFFIXES",
     "ImpulsePairs",
     "Kurtogram",
     "PeakCheck",
+    "Record",
+    "SignalInputError",
+    "check_samples",
     "envelope",
     "fast_kurtogram",
     "find_impulse_pairs",
     "find_peaks_at",
     "impulse_times",
     "kurtogram_band_signal",
+    "list_channels",
+    "read_signal",
     "spectral_kurtosis_value",
     "squared_envelope_spectrum",
 ]
