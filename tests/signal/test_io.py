@@ -147,7 +147,7 @@ def test_the_suffix_is_matched_without_regard_to_case(tmp_path):
 def test_a_record_knows_its_duration_and_where_fs_came_from(tmp_path):
     path = tmp_path / "x.npy"
     np.save(path, _samples(2560))
-    record = read_signal(path, fs=FS)
+    record = read_signal(str(path), fs=FS)
     assert isinstance(record, Record)
     assert record.duration_s == 0.5
     assert record.fs_source == "argument"
@@ -458,7 +458,7 @@ def test_the_voie1_recording_reads_its_only_variable_and_needs_fs():
         SignalInputError, match=r"no sampling-frequency variable .*--fs is required"
     ):
         read_signal(VOIE1)
-    record = read_signal(VOIE1, fs=20000.0)
+    record = read_signal(VOIE1, fs=100.0)  # Antoni gives VOIE1 at 100 Hz
     assert record.channel == "v1"
     assert record.x.shape == (109245,) and record.x.dtype == np.float64
     assert record.fs_source == "argument"
@@ -521,6 +521,14 @@ def test_a_mat_file_without_numeric_arrays_lists_what_it_holds(tmp_path):
         SignalInputError, match=r"'z' is a complex array .*not a real numeric array"
     ):
         read_signal(path, channel="z", fs=FS)
+
+
+def test_an_empty_mat_variable_is_not_a_signal(tmp_path):
+    path = tmp_path / "x.mat"
+    scipy.io.savemat(path, {"acc": _samples(), "spare": np.zeros((0, 0))})
+    assert list_channels(path) == ["acc"]
+    with pytest.raises(SignalInputError, match=r"'spare' is empty, not a signal"):
+        read_signal(path, channel="spare", fs=FS)
 
 
 def test_a_corrupt_mat_file_is_reported(tmp_path):

@@ -488,7 +488,7 @@ def _text_head(path: Path) -> tuple[tuple[int, str] | None, list[tuple[int, str]
     """
     comment = None
     lines: list[tuple[int, str]] = []
-    with _reading(path, "text", (OSError, UnicodeError)):
+    with _reading(path, "text", (OSError,)):
         with path.open(encoding="utf-8-sig", errors="replace") as f:
             for row, line in enumerate(f):
                 text = line.strip()
@@ -623,7 +623,8 @@ def _mat_variable(
     if name in contents.other:
         raise _error(path, f"variable {name!r} is {contents.other[name]}, not a real numeric array")
     if name in contents.numeric and name not in arrays:
-        raise _error(path, f"variable {name!r} is a scalar, not a signal")
+        what = "empty" if contents.numeric[name].size == 0 else "a scalar"
+        raise _error(path, f"variable {name!r} is {what}, not a signal")
     if name not in arrays:
         raise _error(path, f"no numeric array variable {name!r}; candidates: {_listing(arrays)}")
     if not colon:
@@ -647,7 +648,8 @@ def _load_mat(path: Path) -> _MatContents:
     from scipy.io import loadmat
     from scipy.io.matlab import MatReadError
 
-    with _reading(path, "a MATLAB file", (ValueError, TypeError, OSError, MatReadError)):
+    errors = (ValueError, TypeError, OSError, MatReadError, NotImplementedError)
+    with _reading(path, "a MATLAB file", errors):
         variables = loadmat(path)
     numeric, other = {}, {}
     for name, value in variables.items():
@@ -727,7 +729,9 @@ def _read_hdf5(path: Path, channel: str | int | None) -> _Channel:
 
 def _is_epicycle_file(f) -> bool:
     """Written by :func:`epicycle.dynamics.output.save_response`."""
-    return "channels" in f and "fs_hz" in f.attrs and "epicycle_version" in f.attrs
+    h5py = _import_h5py()
+    written = "fs_hz" in f.attrs and "epicycle_version" in f.attrs
+    return written and isinstance(f.get("channels"), h5py.Group)
 
 
 def _read_epicycle_hdf5(path: Path, f, channel: str | int | None) -> _Channel:
