@@ -64,6 +64,18 @@ def _write_tdms(path: Path, channels: dict[str, tuple[np.ndarray, dict]]) -> Pat
     return path
 
 
+def _write_each_format(directory: Path) -> dict[str, Path]:
+    """One small valid file of each binary format."""
+    x = _samples()
+    paths = {suffix: directory / f"x{suffix}" for suffix in (".wav", ".mat", ".h5", ".npy")}
+    wavfile.write(paths[".wav"], 8000, (x * 1000).astype(np.int16))
+    scipy.io.savemat(paths[".mat"], {"acc": x})
+    with h5py.File(paths[".h5"], "w") as f:
+        f.create_dataset("acc", data=x)
+    np.save(paths[".npy"], x)
+    return paths
+
+
 # --------------------------------------------------------------------------- check_samples
 
 
@@ -185,6 +197,20 @@ def test_bad_samples_in_a_file_name_the_file_and_the_channel(tmp_path):
     np.save(path, x)
     with pytest.raises(SignalInputError, match=r"x\.npy, channel '0': 1 of 1000 .* index 12"):
         read_signal(path, fs=FS)
+
+
+@pytest.mark.parametrize("suffix", [".wav", ".mat", ".h5", ".npy"])
+@pytest.mark.parametrize("damage", ["truncated", "overwritten"])
+def test_a_damaged_binary_file_is_reported_as_unreadable(tmp_path, suffix, damage):
+    path = _write_each_format(tmp_path)[suffix]
+    data = bytearray(path.read_bytes())
+    if damage == "truncated":
+        data = data[:20]
+    else:
+        data[8:160] = bytes(range(152))  # past the 128-byte text header of a .mat file
+    path.write_bytes(bytes(data))
+    with pytest.raises(SignalInputError, match=rf"x\{suffix}: cannot read it as"):
+        read_signal(path, fs=8000.0)
 
 
 # ----------------------------------------------------------------------------- CSV / text

@@ -27,6 +27,8 @@ from __future__ import annotations
 import json
 import math
 import re
+import struct
+import tokenize
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -64,6 +66,11 @@ _MATLAB_USERBLOCK = 512  # v7.3 files put the MATLAB header text before the HDF5
 _MATLAB_NUMERIC = {"double", "single", "int8", "int16", "int32", "int64", "uint8", "uint16",
                    "uint32", "uint64"}  # fmt: skip
 _SNIFF_LINES = 20
+# what scipy, h5py, numpy and npTDMS raise on damaged or truncated files (found by feeding
+# them such files); a SignalInputError is raised in their place
+_DAMAGED_FILE_ERRORS = (ValueError, OSError, EOFError, KeyError, IndexError, TypeError,
+                        ZeroDivisionError, RuntimeError, UnboundLocalError, SyntaxError,
+                        struct.error, tokenize.TokenError)  # fmt: skip
 _TEXT_DELIMITERS = ("\t", ";", ",")  # tried in this order; whitespace is the fallback
 
 
@@ -544,7 +551,7 @@ def _read_wav(path: Path, channel: str | int | None) -> _Channel:
 def _load_wav(path: Path) -> tuple[int, NDArray]:
     from scipy.io import wavfile
 
-    with _reading(path, "WAV", (ValueError, OSError, EOFError)):
+    with _reading(path, "WAV", _DAMAGED_FILE_ERRORS):
         return wavfile.read(path)
 
 
@@ -648,7 +655,7 @@ def _load_mat(path: Path) -> _MatContents:
     from scipy.io import loadmat
     from scipy.io.matlab import MatReadError
 
-    errors = (ValueError, TypeError, OSError, MatReadError, NotImplementedError)
+    errors = (*_DAMAGED_FILE_ERRORS, MatReadError, NotImplementedError)
     with _reading(path, "a MATLAB file", errors):
         variables = loadmat(path)
     numeric, other = {}, {}
@@ -681,10 +688,13 @@ def _load_mat73(path: Path) -> _MatContents:
     """A MATLAB v7.3 file: HDF5 with each variable a root dataset, stored transposed."""
     h5py = _import_h5py()
     numeric, other = {}, {}
-    with _reading(path, "a MATLAB v7.3 file", (OSError, ValueError, KeyError, TypeError)):
+    with _reading(path, "a MATLAB v7.3 file", _DAMAGED_FILE_ERRORS):
         with h5py.File(path, "r") as f:
             for name, item in f.items():
                 if name.startswith("#"):  # MATLAB's internal references and subsystem
+                    continue
+                if item is None:
+                    other[name] = "a broken link"
                     continue
                 matlab_class = _text(item.attrs.get("MATLAB_class", b"")) or "unknown"
                 if (
@@ -713,14 +723,14 @@ def _import_h5py():
 
 def _hdf5_channels(path: Path) -> list[str]:
     h5py = _import_h5py()
-    with _reading(path, "HDF5", (OSError, ValueError, KeyError, TypeError)):
+    with _reading(path, "HDF5", _DAMAGED_FILE_ERRORS):
         with h5py.File(path, "r") as f:
             return list(f["channels"]) if _is_epicycle_file(f) else list(_vector_datasets(f))
 
 
 def _read_hdf5(path: Path, channel: str | int | None) -> _Channel:
     h5py = _import_h5py()
-    with _reading(path, "HDF5", (OSError, ValueError, KeyError, TypeError)):
+    with _reading(path, "HDF5", _DAMAGED_FILE_ERRORS):
         with h5py.File(path, "r") as f:
             if _is_epicycle_file(f):
                 return _read_epicycle_hdf5(path, f, channel)
@@ -852,7 +862,7 @@ def _read_npy(path: Path, channel: str | int | None) -> _Channel:
 
 def _load_npy(path: Path) -> NDArray:
     """The array as samples × columns."""
-    with _reading(path, "a NumPy .npy file", (ValueError, OSError, EOFError)):
+    with _reading(path, "a NumPy .npy file", _DAMAGED_FILE_ERRORS):
         arr = np.load(path, allow_pickle=False)
     if not isinstance(arr, np.ndarray) or arr.ndim not in (1, 2):
         shape = getattr(arr, "shape", None)
@@ -869,7 +879,7 @@ def _load_tdms(path: Path) -> dict[str, Any]:
         from nptdms import TdmsFile
     except ImportError:  # pragma: no cover - depends on the installation
         raise ImportError("reading TDMS needs npTDMS: pip install 'epicycle[io]'") from None
-    with _reading(path, "TDMS", (ValueError, OSError, EOFError, KeyError)):
+    with _reading(path, "TDMS", _DAMAGED_FILE_ERRORS):
         tdms = TdmsFile.read(path)
     return {f"{g.name}/{c.name}": c for g in tdms.groups() for c in g.channels()}
 
