@@ -269,6 +269,16 @@ def test_a_comment_that_is_not_a_header_is_skipped(tmp_path):
     np.testing.assert_allclose(read_signal(path, channel=1, fs=FS).x, 2 * x)
 
 
+@pytest.mark.parametrize("encoding", ["utf-8", "utf-8-sig", "latin-1"])
+def test_headers_with_units_are_read_in_utf8_or_latin1(tmp_path, encoding):
+    path = tmp_path / "x.csv"
+    x = _samples()
+    rows = "".join(f"{t:.17g};{v:.17g}\n" for t, v in zip(_time(), x, strict=True))
+    path.write_bytes(f"time_s;displacement [µm]\n{rows}".encode(encoding))
+    assert list_channels(path) == ["displacement [µm]"]
+    np.testing.assert_array_equal(read_signal(path).x, x)
+
+
 def test_headerless_columns_are_numbered_and_need_fs(tmp_path):
     path = tmp_path / "x.txt"
     x = _samples()

@@ -24,6 +24,7 @@ TDMS
 
 from __future__ import annotations
 
+import codecs
 import json
 import math
 import re
@@ -66,6 +67,7 @@ _MATLAB_USERBLOCK = 512  # v7.3 files put the MATLAB header text before the HDF5
 _MATLAB_NUMERIC = {"double", "single", "int8", "int16", "int32", "int64", "uint8", "uint16",
                    "uint32", "uint64"}  # fmt: skip
 _SNIFF_LINES = 20
+_ENCODING_PROBE_BYTES = 65536
 # what scipy, h5py, numpy and npTDMS raise on damaged or truncated files (found by feeding
 # them such files); a SignalInputError is raised in their place
 _DAMAGED_FILE_ERRORS = (ValueError, OSError, EOFError, KeyError, IndexError, TypeError,
@@ -456,7 +458,8 @@ def _table_column(path: Path, table: _Table, channel: str | int | None) -> int:
 
 
 def _load_table(path: Path) -> _Table:
-    comment, lines = _text_head(path)
+    encoding = _text_encoding(path)
+    comment, lines = _text_head(path, encoding)
     header_row, header = -1, None
     if lines and not _is_numeric_row(lines[0][1]):
         (header_row, header), lines = lines[0], lines[1:]
@@ -481,14 +484,27 @@ def _load_table(path: Path) -> _Table:
             )
     with _reading(path, "a table of numbers", (ValueError,)):
         values = np.loadtxt(path, delimiter=delimiter, skiprows=header_row + 1, comments="#",
-                            ndmin=2, quotechar='"', encoding="utf-8-sig")  # fmt: skip
+                            ndmin=2, quotechar='"', encoding=encoding)  # fmt: skip
     time_column = None
     if header is not None:
         time_column = next((i for i, n in enumerate(names) if _TIME_COLUMN.fullmatch(n)), None)
     return _Table(names, values, time_column, header is not None)
 
 
-def _text_head(path: Path) -> tuple[tuple[int, str] | None, list[tuple[int, str]]]:
+def _text_encoding(path: Path) -> str:
+    """UTF-8 (with or without a byte-order mark), else Latin-1, which data loggers often
+    write units such as µm or m/s² in."""
+    with _reading(path, "text", (OSError,)):
+        with path.open("rb") as f:
+            head = f.read(_ENCODING_PROBE_BYTES)
+    try:
+        codecs.getincrementaldecoder("utf-8-sig")().decode(head, final=False)
+    except UnicodeDecodeError:
+        return "latin-1"
+    return "utf-8-sig"
+
+
+def _text_head(path: Path, encoding: str) -> tuple[tuple[int, str] | None, list[tuple[int, str]]]:
     """The last comment line above the first other line, and the first other lines.
 
     Lines come with their 0-based line numbers in the file; blank lines are left out.
@@ -496,7 +512,7 @@ def _text_head(path: Path) -> tuple[tuple[int, str] | None, list[tuple[int, str]
     comment = None
     lines: list[tuple[int, str]] = []
     with _reading(path, "text", (OSError,)):
-        with path.open(encoding="utf-8-sig", errors="replace") as f:
+        with path.open(encoding=encoding, errors="replace") as f:
             for row, line in enumerate(f):
                 text = line.strip()
                 if text.startswith("#") and not lines:
