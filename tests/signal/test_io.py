@@ -818,3 +818,5 @@ def test_a_file_that_is_not_tdms_is_reported(tmp_path):
     path.write_bytes(b"garbage!" * 64)
     with pytest.raises(SignalInputError, match=r"x\.tdms: cannot read it as TDMS"):
         read_signal(path)
+    with pytest.raises(SignalInputError, match=r"x\.tdms: cannot read it as TDMS"):
+        list_channels(path)

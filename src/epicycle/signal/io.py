@@ -889,19 +889,20 @@ def _load_npy(path: Path) -> NDArray:
 # -------------------------------------------------------------------------------- TDMS
 
 
-def _load_tdms(path: Path) -> dict[str, Any]:
-    """The file's channels by ``group/channel``."""
+def _load_tdms(path: Path, *, with_data: bool = True) -> dict[str, Any]:
+    """The file's channels by ``group/channel``; without their data if not ``with_data``."""
     try:
         from nptdms import TdmsFile
     except ImportError:  # pragma: no cover - depends on the installation
         raise ImportError("reading TDMS needs npTDMS: pip install 'epicycle[io]'") from None
+    read = TdmsFile.read if with_data else TdmsFile.read_metadata
     with _reading(path, "TDMS", _DAMAGED_FILE_ERRORS):
-        tdms = TdmsFile.read(path)
+        tdms = read(path)
     return {f"{g.name}/{c.name}": c for g in tdms.groups() for c in g.channels()}
 
 
 def _tdms_channels(path: Path) -> list[str]:
-    return list(_load_tdms(path))
+    return list(_load_tdms(path, with_data=False))
 
 
 def _read_tdms(path: Path, channel: str | int | None) -> _Channel:
