@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import FrozenInstanceError
 from pathlib import Path
 
 import h5py
@@ -165,6 +166,8 @@ def test_a_record_knows_its_duration_and_where_fs_came_from(tmp_path):
     assert record.fs_source == "argument"
     assert record.path == path
     assert record.metadata == {}
+    with pytest.raises(FrozenInstanceError):
+        record.fs_hz = 1.0  # type: ignore[misc]
 
 
 def test_an_fs_argument_contradicting_the_file_names_both_values(tmp_path):
