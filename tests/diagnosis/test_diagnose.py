@@ -97,7 +97,7 @@ def test_each_step_of_the_reasoning_is_kept_as_evidence(records, gearsets):
     ("signal", "fs", "says"),
     [
         (np.zeros(30000), 5120.0, "constant"),
-        (np.r_[np.ones(5), np.nan, np.ones(30000)], 5120.0, "1 samples are NaN"),
+        (np.r_[np.ones(5), np.nan, np.ones(30000)], 5120.0, "1 of 30006 samples are NaN"),
         (np.random.default_rng(0).normal(size=5120), 5120.0, "at least 3 s is needed to tell"),
         (np.random.default_rng(0).normal(size=4000), 1000.0, "below twice the highest mesh"),
         (np.random.default_rng(0).normal(size=(2, 30000)), 5120.0, "1-D"),

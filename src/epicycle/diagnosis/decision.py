@@ -32,8 +32,6 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from epicycle.diagnosis.candidates import Candidate
 from epicycle.diagnosis.features import Features, HarmonicComb
 
@@ -256,8 +254,12 @@ def decide(
     detect_score = _damage_score(comb)
     gain = ""
     if baseline is not None:
-        ratio = comb.power / max(base[best.member].power, np.finfo(float).tiny)
-        gain = f", {10 * math.log10(ratio):.1f} dB above the baseline"
+        before = base[best.member].power
+        gain = (
+            f", {10 * math.log10(comb.power / before):.1f} dB above the baseline"
+            if before > 0
+            else ", absent from the baseline"
+        )
     group = [c for c in features.candidates.values() if _same_frequency(c, best, resolution)]
     findings.append(
         Finding(

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 from epicycle.diagnosis.candidates import candidates
 from epicycle.diagnosis.decision import Diagnosis, decide
 from epicycle.diagnosis.features import extract_features
-from epicycle.signal.checks import check_fs
+from epicycle.signal.io import SignalInputError, check_samples
 
 __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
 
@@ -62,19 +62,11 @@ def _check_sampling(x: np.ndarray, fs: float, gearset, *, label: str) -> None:
 
 
 def _as_record(x: ArrayLike, fs: float, label: str) -> tuple[np.ndarray, float]:
-    fs = check_fs(fs)
-    arr = np.asarray(x, dtype=float)
-    if arr.ndim != 1 or arr.size < 16:
-        raise DiagnosisError(f"{label}: need a 1-D signal of at least 16 samples, got {arr.shape}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        raise DiagnosisError(
-            f"{label}: {int(bad.sum())} samples are NaN or infinite (first at index "
-            f"{int(np.argmax(bad))})"
-        )
-    if np.ptp(arr) <= 1e-12 * max(float(np.max(np.abs(arr))), np.finfo(float).tiny):
-        raise DiagnosisError(f"{label}: the signal is constant: there is nothing to diagnose")
-    return arr - arr.mean(), fs
+    try:
+        arr, fs_hz = check_samples(x, fs)
+    except SignalInputError as exc:
+        raise DiagnosisError(f"{label}: {exc}") from None
+    return arr - arr.mean(), fs_hz
 
 
 def diagnose(
