@@ -8,17 +8,35 @@ from epicycle.signal.kurtogram import (
     kurtogram_band_signal,
     spectral_kurtosis_value,
 )
+from epicycle.signal.spectrum import (
+    CandidateScore,
+    SidebandChange,
+    SidebandEnergy,
+    Spectrum,
+    amplitude_spectrum,
+    rank_sideband_candidates,
+    sideband_energy,
+    sideband_frequencies,
+)
 
 __all__ = [
+    "CandidateScore",
     "ImpulsePairs",
     "Kurtogram",
     "PeakCheck",
+    "SidebandChange",
+    "SidebandEnergy",
+    "Spectrum",
+    "amplitude_spectrum",
     "envelope",
     "fast_kurtogram",
     "find_impulse_pairs",
     "find_peaks_at",
     "impulse_times",
     "kurtogram_band_signal",
+    "rank_sideband_candidates",
+    "sideband_energy",
+    "sideband_frequencies",
     "spectral_kurtosis_value",
     "squared_envelope_spectrum",
 ]

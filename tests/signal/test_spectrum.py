@@ -1,0 +1,257 @@
+"""Amplitude spectrum and sideband metrics: each test states the physics it checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from epicycle.signal import (
+    SidebandEnergy,
+    amplitude_spectrum,
+    rank_sideband_candidates,
+    sideband_energy,
+    sideband_frequencies,
+)
+
+FS = 5120.0
+SECONDS = 10.0
+MESH_HZ = 182.0  # li2017 stage-2 mesh frequency
+P2_FAULT_HZ = 26.0 / 3.0  # 8.667 Hz, the stage-2 planet fault frequency
+P1_FAULT_HZ = 8.0  # the stage-1 planet's
+# Worst case of the Hann window's scalloping loss, a line half-way between bins: the window's
+# transform there is 8/(3π) of its peak (−1.42 dB), less a ~1e-7 finite-length correction.
+HANN_SCALLOP = 8 / (3 * np.pi) * (1 - 1e-6)
+
+
+def times(seconds: float = SECONDS) -> np.ndarray:
+    return np.arange(round(FS * seconds)) / FS
+
+
+def modulated_mesh(
+    m: float, *, seconds: float = SECONDS, noise: float = 0.5, amplitude: float = 1.0, seed=0
+) -> np.ndarray:
+    """``A(1 + m cos 2π f_f t) cos 2π f_m t`` in white noise: sidebands ``m·A/2`` at f_m ± f_f."""
+    t = times(seconds)
+    rng = np.random.default_rng(seed)
+    tone = (
+        amplitude * (1 + m * np.cos(2 * np.pi * P2_FAULT_HZ * t)) * np.cos(2 * np.pi * MESH_HZ * t)
+    )
+    return tone + noise * rng.standard_normal(t.size)
+
+
+def test_on_bin_sine_shows_its_amplitude():
+    t = times(1.0)
+    spec = amplitude_spectrum(2.5 * np.sin(2 * np.pi * 100.0 * t + 0.3), FS)
+    assert spec.resolution_hz == pytest.approx(1.0)
+    assert spec.freqs_hz[-1] == pytest.approx(FS / 2)
+    assert spec.line(100.0, 0.5) == pytest.approx((100.0, 2.5), rel=1e-12)
+
+
+@pytest.mark.parametrize("offset_bins", [0.1, 0.25, 0.5])
+def test_off_bin_sine_within_hann_scalloping_loss(offset_bins):
+    t = times(1.0)
+    spec = amplitude_spectrum(1.7 * np.cos(2 * np.pi * (100.0 + offset_bins) * t), FS)
+    _, peak = spec.line(100.0 + offset_bins, 1.0)
+    assert 1.7 * HANN_SCALLOP <= peak <= 1.7
+
+
+def test_half_bin_sine_shows_the_hann_scalloping_loss():
+    t = times(1.0)
+    _, peak = amplitude_spectrum(np.cos(2 * np.pi * 100.5 * t), FS).line(100.5, 1.0)
+    assert peak == pytest.approx(HANN_SCALLOP, abs=2e-3)
+
+
+def test_detrend_keeps_a_dc_offset_out_of_the_spectrum():
+    t = times(1.0)
+    x = 50.0 + np.sin(2 * np.pi * 3.0 * t)
+    assert amplitude_spectrum(x, FS).amplitude[0] == pytest.approx(0.0, abs=1e-9)
+    assert amplitude_spectrum(x, FS, detrend=False).amplitude[0] == pytest.approx(50.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(min_value=2, max_value=300),
+    seed=st.integers(min_value=0, max_value=2**32 - 1),
+)
+def test_rectangular_spectrum_satisfies_parseval(n, seed):
+    """Mean square = DC² + Σ A_k²/2 over the interior bins + Nyquist² (a cosine's A²/2)."""
+    x = np.random.default_rng(seed).standard_normal(n)
+    a = amplitude_spectrum(x, FS, window=None, detrend=False).amplitude
+    interior = a[1 : (n + 1) // 2]
+    nyquist = a[-1] if n % 2 == 0 else 0.0
+    power = a[0] ** 2 + np.sum(interior**2) / 2 + nyquist**2
+    assert power == pytest.approx(np.mean(x**2), rel=1e-9)
+
+
+def test_zoom_is_a_slice_inside_nyquist():
+    spec = amplitude_spectrum(modulated_mesh(0.5, seconds=1.0), FS)
+    band = spec.zoom(MESH_HZ, 20.0)
+    assert band.freqs_hz[0] == pytest.approx(MESH_HZ - 20.0)
+    assert band.freqs_hz[-1] == pytest.approx(MESH_HZ + 20.0)
+    assert band.resolution_hz == spec.resolution_hz
+    np.testing.assert_array_equal(band.amplitude, spec.amplitude[162:203])
+    with pytest.raises(ValueError, match="outside 0…fs/2"):
+        spec.zoom(FS / 2 - 5.0, 10.0)
+    with pytest.raises(ValueError, match="outside 0…fs/2"):
+        spec.zoom(3.0, 10.0)
+    with pytest.raises(ValueError, match="not covered"):
+        band.zoom(400.0, 10.0)
+
+
+def test_sideband_frequency_grid():
+    grid = sideband_frequencies(100.0, 7.0, harmonics=(2, 1), orders=(1, 2))
+    np.testing.assert_allclose(grid, [[86, 93, 100, 107, 114], [186, 193, 200, 207, 214]])
+
+
+def test_modulated_mesh_has_sidebands_of_m_times_a_half():
+    """(1 + m cos ω_f t) cos ω_m t = cos ω_m t + (m/2)[cos(ω_m − ω_f)t + cos(ω_m + ω_f)t]."""
+    m = 0.4
+    e = sideband_energy(
+        modulated_mesh(m, amplitude=2.0), FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ, harmonics=(1,)
+    )
+    lower, upper = e.amplitudes[0, 2], e.amplitudes[0, 4]
+    # the fault lines sit 2/3 bin off the 0.1 Hz grid: within the scalloping bound
+    for sideband in (lower, upper):
+        assert m * 2.0 / 2 * HANN_SCALLOP * 0.95 <= sideband <= m * 2.0 / 2 * 1.05
+    assert e.carrier_amplitude[0] == pytest.approx(2.0, rel=0.01)
+    np.testing.assert_allclose(
+        e.found_hz[0, [2, 4]], MESH_HZ + np.array([-1, 1]) * P2_FAULT_HZ, atol=e.tolerance_hz
+    )
+    first_order_energy = lower**2 + upper**2
+    assert e.total_sideband_energy == pytest.approx(first_order_energy, rel=0.01)
+    assert e.total_sideband_to_carrier == pytest.approx(first_order_energy / 4.0, rel=0.01)
+
+
+def test_sidebands_found_for_the_right_fault_frequency_only():
+    """The sidebands are 8.667 Hz from the mesh: looked for 8 Hz away there is only floor."""
+    x = modulated_mesh(0.5)
+    right = sideband_energy(x, FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    wrong = sideband_energy(x, FS, mesh_hz=MESH_HZ, fault_hz=P1_FAULT_HZ)
+    # the AM tone has first-order sidebands at the first harmonic only
+    assert right.energy_over_floor_db[0] > 25.0
+    # noise alone: each line the largest of ~4 Rayleigh bins against the median, ≈ +5 dB
+    assert np.all(wrong.energy_over_floor_db < 10.0)
+    assert np.all(right.energy_over_floor_db[1:] < 10.0)
+    assert right.total_energy_over_floor_db > wrong.total_energy_over_floor_db + 15.0
+
+
+def test_pure_noise_sits_near_the_expected_floor_excess():
+    noise = np.random.default_rng(3).standard_normal(round(FS * SECONDS))
+    e = sideband_energy(noise, FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    assert np.all((e.energy_over_floor_db > 1.0) & (e.energy_over_floor_db < 9.0))
+
+
+def test_rank_puts_the_modulating_candidate_first():
+    candidates = {"stage1/p1": (MESH_HZ, P1_FAULT_HZ), "stage2/p2": (MESH_HZ, P2_FAULT_HZ)}
+    ranking = rank_sideband_candidates(modulated_mesh(0.5), FS, candidates)
+    assert [c.name for c in ranking] == ["stage2/p2", "stage1/p1"]
+    assert ranking[0].score_db > ranking[1].score_db + 15.0
+    assert isinstance(ranking[0].energy, SidebandEnergy)
+
+
+def test_li2017_candidates_on_their_own_stage():
+    """Stage-1 mesh 168 Hz with p1 at 8 Hz, stage-2 mesh 182 Hz with p2 at 8.667 Hz."""
+    t = times()
+    x = (1 + 0.3 * np.cos(2 * np.pi * P1_FAULT_HZ * t)) * np.cos(2 * np.pi * 168.0 * t)
+    x += np.cos(2 * np.pi * MESH_HZ * t)
+    x += 0.5 * np.random.default_rng(1).standard_normal(t.size)
+    candidates = {"stage1/p1": (168.0, P1_FAULT_HZ), "stage2/p2": (MESH_HZ, P2_FAULT_HZ)}
+    ranking = rank_sideband_candidates(x, FS, candidates, harmonics=(1,))
+    assert ranking[0].name == "stage1/p1"
+
+
+def test_refuses_a_record_too_short_to_separate_8_and_8667_hz():
+    """2-bin searches plus the Hann main lobe (2 bins) need 4 bins per 0.667 Hz: 6 s."""
+    candidates = {"stage1/p1": (MESH_HZ, P1_FAULT_HZ), "stage2/p2": (MESH_HZ, P2_FAULT_HZ)}
+    with pytest.raises(ValueError, match=r"0\.6667 Hz apart.*at least 6 s long"):
+        rank_sideband_candidates(modulated_mesh(0.5, seconds=3.0), FS, candidates)
+    assert rank_sideband_candidates(modulated_mesh(0.5, seconds=6.0), FS, candidates)
+
+
+def test_refuses_a_record_too_short_for_the_sideband_spacing():
+    """Lines 2 bins wide must stay within a quarter of 8.667 Hz: bins ≤ 1.08 Hz, ≥ 0.923 s."""
+    with pytest.raises(ValueError, match=r"0\.5 s long.*at least 0\.923 s"):
+        sideband_energy(modulated_mesh(0.5, seconds=0.5), FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+
+
+def test_harmonics_above_nyquist_are_refused():
+    with pytest.raises(ValueError, match=r"harmonic 14: .*fs = 5120 Hz"):
+        sideband_energy(
+            modulated_mesh(0.5, seconds=1.0),
+            FS,
+            mesh_hz=MESH_HZ,
+            fault_hz=P2_FAULT_HZ,
+            harmonics=(1, 14),
+        )
+
+
+def test_tolerance_wider_than_a_quarter_fault_frequency_is_refused():
+    with pytest.raises(ValueError, match="quarter of fault_hz"):
+        sideband_energy(modulated_mesh(0.5), FS, mesh_hz=MESH_HZ, fault_hz=8.0, tolerance_hz=2.5)
+
+
+def test_relative_to_baseline():
+    """A modulated record against an unmodulated one: sideband energy far above; itself: 0 dB."""
+    healthy = sideband_energy(
+        modulated_mesh(0.0, seed=1), FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ
+    )
+    faulty = sideband_energy(modulated_mesh(0.5, seed=2), FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    change = faulty.relative_to(healthy)
+    assert change.total_db > 15.0
+    assert change.per_harmonic_db[0] > 25.0
+    np.testing.assert_array_equal(change.harmonics, [1, 2, 3])
+    same = faulty.relative_to(faulty)
+    assert same.total_db == 0.0
+    np.testing.assert_array_equal(same.per_harmonic_db, 0.0)
+
+
+def test_relative_to_needs_the_same_frequencies():
+    x = modulated_mesh(0.5)
+    a = sideband_energy(x, FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    b = sideband_energy(x, FS, mesh_hz=MESH_HZ, fault_hz=P1_FAULT_HZ)
+    c = sideband_energy(x, FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ, harmonics=(1, 2))
+    with pytest.raises(ValueError, match="fault 8 Hz"):
+        a.relative_to(b)
+    with pytest.raises(ValueError, match="harmonics"):
+        a.relative_to(c)
+
+
+def test_spectrum_input_is_the_same_as_the_signal():
+    x = modulated_mesh(0.5)
+    spec = amplitude_spectrum(x, FS)
+    from_signal = sideband_energy(x, FS, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    from_spectrum = sideband_energy(spec, None, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    np.testing.assert_array_equal(from_signal.amplitudes, from_spectrum.amplitudes)
+    with pytest.raises(ValueError, match="fs is required"):
+        sideband_energy(x, None, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+    with pytest.raises(ValueError, match="differs"):
+        sideband_energy(spec, 1000.0, mesh_hz=MESH_HZ, fault_hz=P2_FAULT_HZ)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"harmonics": (0, 1)}, "harmonics"),
+        ({"orders": (1.5,)}, "orders"),
+        ({"mesh_hz": -1.0}, "mesh_hz"),
+        ({"fault_hz": float("nan")}, "fault_hz"),
+        ({"tolerance_hz": 0.01}, "half a bin"),
+    ],
+)
+def test_invalid_sideband_requests_name_the_value(kwargs, message):
+    request = {"mesh_hz": MESH_HZ, "fault_hz": P2_FAULT_HZ} | kwargs
+    with pytest.raises(ValueError, match=message):
+        sideband_energy(modulated_mesh(0.5, seconds=1.0), FS, **request)
+
+
+def test_invalid_signals_are_refused():
+    with pytest.raises(ValueError, match="1-D"):
+        amplitude_spectrum(np.zeros((2, 8)), FS)
+    with pytest.raises(ValueError, match="NaN"):
+        amplitude_spectrum([1.0, np.nan, 2.0], FS)
+    with pytest.raises(ValueError, match="fs"):
+        amplitude_spectrum(np.zeros(8), 0.0)
+    with pytest.raises(ValueError, match="candidates is empty"):
+        rank_sideband_candidates(np.zeros(8), FS, {})
