@@ -18,15 +18,26 @@ from epicycle.signal.spectrum import (
     sideband_energy,
     sideband_frequencies,
 )
+from epicycle.signal.tsa import (
+    OrderSpectrum,
+    OrderTracked,
+    SynchronousAverage,
+    order_track,
+    tacho_pulse_times,
+    time_synchronous_average,
+)
 
 __all__ = [
     "CandidateScore",
     "ImpulsePairs",
     "Kurtogram",
+    "OrderSpectrum",
+    "OrderTracked",
     "PeakCheck",
     "SidebandChange",
     "SidebandEnergy",
     "Spectrum",
+    "SynchronousAverage",
     "amplitude_spectrum",
     "envelope",
     "fast_kurtogram",
@@ -34,9 +45,12 @@ __all__ = [
     "find_peaks_at",
     "impulse_times",
     "kurtogram_band_signal",
+    "order_track",
     "rank_sideband_candidates",
     "sideband_energy",
     "sideband_frequencies",
     "spectral_kurtosis_value",
     "squared_envelope_spectrum",
+    "tacho_pulse_times",
+    "time_synchronous_average",
 ]
