@@ -255,3 +255,52 @@ def test_invalid_signals_are_refused():
         amplitude_spectrum(np.zeros(8), 0.0)
     with pytest.raises(ValueError, match="candidates is empty"):
         rank_sideband_candidates(np.zeros(8), FS, {})
+
+
+def test_main_lobe_half_widths_of_common_windows():
+    """First nulls of the transforms: rectangular 1 bin, Hann 2, Blackman 3 (resolution)."""
+    for window, bins in ((None, 1.0), ("hann", 2.0), ("blackman", 3.0)):
+        spec = amplitude_spectrum(np.random.default_rng(0).standard_normal(512), FS, window=window)
+        assert spec.main_lobe_half_width_hz == pytest.approx(bins * spec.resolution_hz)
+
+
+def test_a_fixed_tolerance_too_wide_for_two_candidates_is_refused():
+    candidates = {"a": (MESH_HZ, P1_FAULT_HZ), "b": (MESH_HZ, P2_FAULT_HZ)}
+    with pytest.raises(ValueError, match=r"tolerance_hz must be below 0\.6667 Hz"):
+        rank_sideband_candidates(modulated_mesh(0.5), FS, candidates, tolerance_hz=1.0)
+    # a fixed search leaves 0.667 − 0.2 Hz for the 2-bin main lobe: 2/T <= 0.467 Hz, T >= 4.29 s
+    with pytest.raises(ValueError, match=r"at least 4\.29 s long"):
+        rank_sideband_candidates(modulated_mesh(0.5, seconds=3.0), FS, candidates, tolerance_hz=0.2)
+
+
+@pytest.fixture(scope="module")
+def simulated(li2017):
+    """6 s li2017 records at 0 dB SNR: healthy and with a missing tooth on p1 or on p2r."""
+    from epicycle.dynamics.integrate import simulate
+    from epicycle.faults import parse_fault
+
+    def record(planet):
+        faults = [parse_fault(f"missing_tooth:{planet}", li2017)] if planet else []
+        response = simulate(li2017, 6.0, faults=faults, noise_snr_db=0.0, seed=1)
+        return amplitude_spectrum(response.channel("rot_acc:r"), response.fs_hz)
+
+    return {planet: record(planet) for planet in (None, "p1_1", "p2r_1")}
+
+
+@pytest.mark.parametrize(("planet", "damaged"), [("p1_1", "stage1/p1"), ("p2r_1", "stage2/p2")])
+def test_simulated_damaged_stage_carries_the_sidebands(li2017, simulated, planet, damaged):
+    """Li et al. 2017: a damaged planet's sidebands gather on its own stage's mesh harmonics;
+    in noise as strong as the signal the damaged pair ranks first, well above floor."""
+    kin = li2017.kinematics
+    candidates = {
+        "stage1/p1": (kin.stages["1"].mesh_frequency_hz, kin.fault_frequencies_hz["p1"]),
+        "stage2/p2": (kin.stages["2"].mesh_frequency_hz, kin.fault_frequencies_hz["p2s"]),
+    }
+    harmonics = (1, 2, 3, 4, 5, 6)
+    ranking = rank_sideband_candidates(simulated[planet], None, candidates, harmonics=harmonics)
+    assert ranking[0].name == damaged
+    assert ranking[0].score_db > ranking[1].score_db + 4.0
+    healthy = rank_sideband_candidates(simulated[None], None, candidates, harmonics=harmonics)
+    assert all(score.score_db < 7.0 for score in healthy)
+    baseline = next(s for s in healthy if s.name == damaged).energy
+    assert ranking[0].energy.relative_to(baseline).total_db > 4.0
