@@ -97,37 +97,43 @@ def plot_kurtogram(diagnosis):
 
 
 def plot_envelope_spectrum(diagnosis):
-    """Squared envelope spectrum with the fault harmonics of the candidates (Fig. 15b)."""
+    """Squared envelope spectrum with the fault harmonics of the candidates (Fig. 15b).
+
+    The harmonics k·f_fault (k = 1…5) of the diagnosed gear are marked (of one planet group
+    per stage when healthy); red dots are the harmonics the diagnosis counted as
+    significant.
+    """
     plt = load_pyplot()
     f = diagnosis.features
-    combs = f.combs
-    top = 6.0 * max(c.fault_hz for c in combs.values())
+    focus = _focus(diagnosis)
+    top = 5.6 * max(c.fault_hz for c in focus)
     keep = (f.ses_hz > 0) & (f.ses_hz <= top)
     fig, ax = plt.subplots(figsize=(9, 4.2))
     ax.plot(f.ses_hz[keep], f.ses[keep], lw=0.8, color="k")
-    shown: dict[float, str] = {}
-    for comb in combs.values():
-        key = round(comb.fault_hz, 6)
-        shown[key] = f"{shown[key]}, {comb.member}" if key in shown else comb.member
-    for i, (freq, names) in enumerate(shown.items()):
-        colour = f"C{i % 10}"
-        for j, h in enumerate(freq * np.arange(1, 6)):
-            ax.axvline(h, color=colour, ls="--", lw=0.8, alpha=0.7,
-                       label=f"{names}: k·{freq:.3f} Hz" if j == 0 else None)  # fmt: skip
-    for comb in combs.values():
-        for h, counted in zip(comb.harmonics_hz, comb.counted, strict=True):
+    for i, cand in enumerate(focus):
+        comb = f.combs[cand.member]
+        sharing = [m for m, c in f.combs.items() if abs(c.fault_hz - comb.fault_hz) < 1e-9]
+        for j, h in enumerate(comb.harmonics_hz):
+            label = f"{', '.join(sharing)}: k·{comb.fault_hz:.3f} Hz" if j == 0 else None
+            ax.axvline(h, color=f"C{i}", ls=":", lw=1.0, label=label)
+        for h, counted, healthy_line in zip(
+            comb.harmonics_hz, comb.counted, comb.ambiguous, strict=True
+        ):
+            k = int(np.argmin(np.abs(f.ses_hz - h)))
+            peak = max(k - 2, 0) + int(np.argmax(f.ses[max(k - 2, 0) : k + 3]))
             if counted:
-                i = int(np.argmin(np.abs(f.ses_hz - h)))
-                ax.plot(f.ses_hz[i], f.ses[i], "o", color="r", ms=4)
+                ax.plot(f.ses_hz[peak], f.ses[peak], "o", color="r", ms=4)
+            elif healthy_line:
+                ax.plot(f.ses_hz[peak], f.ses[peak], "x", color="0.5", ms=5)
     ax.set_xlim(0, top)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("squared envelope spectrum")
     ax.set_title(
         f"Envelope spectrum of the {f.band_hz[0]:.0f}–{f.band_hz[1]:.0f} Hz band "
-        "(red: significant fault harmonics)",
+        "(dotted: fault harmonics; red: significant; ×: on a line of the healthy set)",
         fontsize=10,
     )
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=8, loc="upper right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
@@ -148,7 +154,8 @@ def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
         for ax, k in zip(row, harmonics, strict=True):
             centre = k * mesh_hz
             zoom = spectrum.zoom(centre, (ZOOM_SIDEBANDS + 0.5) * cand.fault_hz)
-            ax.plot(zoom.freqs_hz, zoom.amplitude, lw=0.8, color="k")
+            level_db = 20.0 * np.log10(np.maximum(zoom.amplitude, np.finfo(float).tiny))
+            ax.plot(zoom.freqs_hz, level_db, lw=0.8, color="k")
             ax.axvline(centre, color="C0", lw=1.0)
             for m in range(1, ZOOM_SIDEBANDS + 1):
                 for side in (-1, 1):
@@ -159,6 +166,7 @@ def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
             ax.tick_params(labelsize=7)
             ax.set_xlabel("frequency (Hz)", fontsize=8)
             ax.grid(alpha=0.3)
+        row[0].set_ylabel("amplitude (dB)", fontsize=8)
     fig.suptitle("Mesh harmonics (blue) and fault sidebands (red)", fontsize=10)
     fig.tight_layout()
     return fig
@@ -166,11 +174,15 @@ def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
 
 def _pair_window_s(diagnosis) -> float:
     periods = [c.period_s for c in diagnosis.features.candidates.values() if c.period_s]
-    return 4.0 * max(periods) if periods else min(1.0, diagnosis.features.duration_s)
+    return 3.6 * max(periods) if periods else min(1.0, diagnosis.features.duration_s)
 
 
 def plot_impulse_pairs(diagnosis):
-    """The impulse pairs with the measured period and interval (the paper's Figs. 8–10, 15a)."""
+    """The impulse pairs with the measured period and interval (the paper's Figs. 8–10, 15a).
+
+    Dots are the impulses found (blue: first of a pair, red: second, grey: neither);
+    arrows span the measured interval in each period.
+    """
     plt = load_pyplot()
     f = diagnosis.features
     pairs = f.pairs
@@ -178,34 +190,38 @@ def plot_impulse_pairs(diagnosis):
     span = _pair_window_s(diagnosis)
     n = min(f.record.size, int(span * f.fs_hz))
     t = np.arange(n) / f.fs_hz
-    ax.plot(t, f.envelope[:n], lw=0.7, color="0.3")
+    ax.plot(t, f.envelope[:n], lw=0.7, color="0.45")
+    top = float(np.max(f.envelope[:n]))
     if pairs is None:
         ax.set_title(f"No impulse pairs: {f.pairs_note}", fontsize=9)
     else:
-        first = pairs.first_phase_s % pairs.period_s
-        top = float(np.max(f.envelope[:n]))
-        k = 0
-        while first + k * pairs.period_s < span:
-            a = first + k * pairs.period_s
-            b = a + pairs.interval_s
-            ax.axvline(a, color="C0", lw=1.0)
-            ax.axvline(b, color="C3", lw=1.0)
-            ax.annotate("", xy=(b, 1.02 * top), xytext=(a, 1.02 * top),
+        inside = pairs.times_s < span
+        phase = (pairs.times_s[inside] - pairs.first_phase_s) % pairs.period_s
+        near = 0.1 * pairs.interval_s
+        first = np.minimum(phase, pairs.period_s - phase) < near
+        second = np.abs(phase - pairs.interval_s) < near
+        colours = np.where(first, "C0", np.where(second, "C3", "0.6"))
+        ax.scatter(pairs.times_s[inside], pairs.heights[inside], c=colours, s=18, zorder=3)
+        start = pairs.first_phase_s % pairs.period_s
+        for a in np.arange(start, span - pairs.interval_s, pairs.period_s):
+            ax.annotate("", xy=(a + pairs.interval_s, 1.08 * top), xytext=(a, 1.08 * top),
                         arrowprops={"arrowstyle": "<->", "lw": 0.8})  # fmt: skip
-            k += 1
+            ax.text(a + pairs.interval_s / 2, 1.11 * top, f"{1e3 * pairs.interval_s:.1f} ms",
+                    ha="center", fontsize=7)  # fmt: skip
+        ax.set_ylim(0, 1.45 * top)
         ax.set_title(
-            f"Impulse pairs: period {1e3 * pairs.period_s:.1f} ms, interval "
-            f"{1e3 * pairs.interval_s:.1f} ± {1e3 * pairs.interval_std_s:.1f} ms "
-            f"(blue: first impulse, red: second)",
+            f"Impulse pairs: period {1e3 * pairs.period_s:.2f} ± {1e3 * pairs.period_std_s:.2f}"
+            f" ms, interval {1e3 * pairs.interval_s:.2f} ± {1e3 * pairs.interval_std_s:.2f} ms",
             fontsize=9,
         )
-        expected = "  ".join(
-            f"{c.member}: {1e3 * c.interval_s:.1f} ms"
+        expected = "\n".join(
+            f"{c.member}: {1e3 * c.interval_s:.1f} ms in {1e3 * c.period_s:.1f} ms"
             for c in f.candidates.values()
             if c.interval_s is not None
         )
-        ax.text(0.01, 0.97, f"expected intervals — {expected}", transform=ax.transAxes,
-                fontsize=8, va="top")  # fmt: skip
+        ax.text(0.995, 0.97, f"damaged-tooth intervals\n{expected}", transform=ax.transAxes,
+                fontsize=7, va="top", ha="right",
+                bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})  # fmt: skip
     ax.set_xlabel("time (s)")
     ax.set_ylabel("envelope")
     ax.grid(alpha=0.3)
