@@ -161,11 +161,12 @@ def test_malformed_fault_specs_are_explained(fault, says):
 def test_simulate_writes_a_csv_with_the_asked_channels(tmp_path):
     out = tmp_path / "sig.csv"
     args = ["simulate", "--fault", "missing_tooth:p2s_1", "--duration", "0.05",
-            "--channel", "rot_acc:r", "--channel", "rot_acc:c", "--out", str(out)]  # fmt: skip
+            "--channel", "rot_acc:r", "--channel", "rot_acc:c", "--channel", "housing_acc:90",
+            "--out", str(out)]  # fmt: skip
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     lines = out.read_text().splitlines()
-    assert lines[0] == "time_s,rot_acc:r,rot_acc:c"
+    assert lines[0] == "time_s,rot_acc:r,rot_acc:c,housing_acc:90"
     assert len(lines) == 1 + 256
 
 
@@ -185,6 +186,7 @@ def test_simulate_hdf5_carries_the_metadata(tmp_path):
     ("args", "says"),
     [
         (["--channel", "nope"], "unknown channel 'nope'"),
+        (["--channel", "housing_acc:top"], "must be a number of degrees, got 'top'"),
         (["--fs", "200"], "must exceed twice it"),
         (["--fault", "missing_tooth:p9_1"], "no gear 'p9_1'"),
         (["--method", "Euler"], "method must be 'explicit'"),

@@ -389,7 +389,13 @@ def simulate(
     fs: Annotated[float, typer.Option("--fs", help="Sampling frequency (Hz).")] = 5120.0,
     channel: Annotated[
         list[str] | None,
-        typer.Option("--channel", "-c", help="Sensor channel(s) to write (default rot_acc:r)."),
+        typer.Option(
+            "--channel",
+            "-c",
+            help="Sensor channel(s) to write (default rot_acc:r): rot_acc:<member>, "
+            "acc|vel|disp:<body>.<x|y|theta>, mesh_force:<mesh>, bearing_force:<member>.<x|y>, "
+            "housing_acc[:<angle_deg>[:pass]].",
+        ),
     ] = None,
     settle: Annotated[
         float, typer.Option(help="Settling time dropped before the record (s).")

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from epicycle.dynamics.sensors import HousingSensor
     from epicycle.faults import ToothFault
     from epicycle.gearset.model import GearSet
 
@@ -75,6 +76,18 @@ class Response:
         if self.noise_snr_db is None:
             return signal
         return with_noise(signal, self.noise_snr_db, (self.noise_seed, name))
+
+    def housing_acceleration(self, sensor: HousingSensor | None = None) -> NDArray[np.float64]:
+        """Radial acceleration of a housing accelerometer (m/s²; default: the
+        :class:`~epicycle.dynamics.sensors.HousingSensor` defaults), with the measurement
+        noise of :attr:`noise_snr_db` keyed by the sensor's channel name."""
+        from epicycle.dynamics.sensors import HousingSensor, housing_acceleration, with_noise
+
+        sensor = sensor or HousingSensor()
+        signal = housing_acceleration(self, sensor)
+        if self.noise_snr_db is None:
+            return signal
+        return with_noise(signal, self.noise_snr_db, (self.noise_seed, sensor.channel_name))
 
     def with_noise(self, snr_db: float | None, seed: int = 0) -> Response:
         """The same response with measurement noise on its sensor channels."""
