@@ -3,7 +3,9 @@
 Li et al. (2017), Figs. 4–6: mesh stiffness of the li2017 set with one tooth missing on
 planet p1_1, p2s_1 and p2r_1, the damaged tooth coming into contact at t = 0. Figs. 7–10:
 the simulated signal (ring rotational acceleration, 700 r/min, 200 N·m, 5120 Hz) and its
-spectrum, healthy and for the three missing-tooth cases.
+spectrum, healthy and for the three missing-tooth cases. ``housing_sensor.png``: the ring's
+rotational acceleration against the housing accelerometer, bearings only and with the
+planet-pass path, for a missing tooth on p2r_1.
 """
 
 from __future__ import annotations
@@ -11,9 +13,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import scipy.signal
 
 import epicycle
 from epicycle.dynamics.integrate import simulate
+from epicycle.dynamics.sensors import HousingSensor, carrier_angle
 from epicycle.faults import parse_fault
 from epicycle.stiffness.tvms import mesh_stiffness
 
@@ -45,10 +49,59 @@ def signal_figures(gearset) -> None:
         print(f"wrote {FIGURES / name}")
 
 
+def housing_figure(gearset) -> None:
+    """Two carrier turns at 8 × 5120 Hz (the planet-pass path needs the mesh forces
+    sampled above twice the highest mode), decimated to 5120 Hz."""
+    import matplotlib.pyplot as plt
+
+    decimate = 8
+    carrier_hz = gearset.kinematics.members["c"].speed_hz
+    fault = parse_fault("missing_tooth:p2r_1", gearset)
+    response = simulate(gearset, 2.0 / carrier_hz, fs_hz=decimate * 5120.0, faults=[fault])
+    time = response.time_s[::decimate]
+    turned = np.degrees(carrier_angle(response)[::decimate]) % 120.0
+    signals = {
+        "rot_acc:r": response.channel("rot_acc:r"),
+        "housing_acc:90\n(bearings)": response.housing_acceleration(HousingSensor()),
+        "housing_acc:90:pass\n(+ planet pass)": response.housing_acceleration(
+            HousingSensor(planet_pass=True)
+        ),
+    }
+    fig, axes = plt.subplots(3, 3, figsize=(14, 8), gridspec_kw={"width_ratios": [2.2, 1, 1]})
+    bins = (turned // 5.0).astype(int)
+    for row, (name, signal) in zip(axes, signals.items(), strict=True):
+        x = scipy.signal.decimate(signal, decimate, ftype="fir")
+        x = x - x.mean()
+        row[0].plot(time, x, lw=0.4, color="0.2")
+        row[0].set_ylabel(f"{name} (m/s²)", fontsize=8)
+        # the level between the impulses, where the planet-pass bursts show
+        quiet = np.percentile(np.abs(x), 60)
+        row[1].plot(time, x, lw=0.4, color="0.2")
+        row[1].set_ylim(-8 * quiet, 8 * quiet)
+        row[1].set_title("between the impulses (y zoomed)", fontsize=8)
+        median = [np.median(np.abs(x[bins == k])) for k in range(24)]
+        row[2].step(5.0 * np.arange(24) + 2.5, median, where="mid", color="C3")
+        row[2].set_ylim(0, None)
+        row[2].set_title("median |a| against the carrier angle mod 120°", fontsize=8)
+    axes[2, 0].set_xlabel("time (s)")
+    axes[2, 1].set_xlabel("time (s)")
+    axes[2, 2].set_xlabel("carrier angle mod 120° (°)")
+    fig.suptitle(
+        "li2017, missing tooth on p2r_1 (700 r/min, 200 N·m), two carrier turns; housing "
+        "sensor at 90°, default mass and window",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    fig.savefig(FIGURES / "housing_sensor.png", dpi=100)
+    plt.close(fig)
+    print(f"wrote {FIGURES / 'housing_sensor.png'}")
+
+
 def main() -> None:
     FIGURES.mkdir(exist_ok=True)
     gearset = epicycle.load_preset("li2017")
     signal_figures(gearset)
+    housing_figure(gearset)
     time = np.arange(0.0, 0.26, 1.0 / 51200.0)
     for name, (spec, meshes) in CASES.items():
         fault = parse_fault(spec, gearset)
