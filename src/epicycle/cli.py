@@ -530,7 +530,8 @@ def _diagnosis_tables(result) -> list[Table]:
     for col in ("step", "finding", "✔", "score"):
         steps.add_column(col)
     for f in result.findings:
-        steps.add_row(f.step, f.statement, "✔" if f.supports else "✘", f"{f.score:.2f}")
+        mark = {True: "[green]✔[/]", False: "[red]✘[/]", None: "–"}[f.supports]
+        steps.add_row(f.step, f.statement, mark, f"{f.score:.2f}")
     return [head, steps]
 
 
@@ -569,9 +570,7 @@ def diagnose(
     try:
         record = read_signal(signal, channel=channel, fs=fs)
         reference = (
-            read_signal(
-                baseline, channel=record.channel if channel is None else channel, fs=fs
-            )
+            read_signal(baseline, channel=record.channel if channel is None else channel, fs=fs)
             if baseline is not None
             else None
         )
@@ -648,22 +647,25 @@ def demo(
             )  # fmt: skip
     except ReportExistsError as exc:
         raise _fail(str(exc)) from None
-    table = Table(title=f"{gs.name}: diagnosis of simulated records ({out}/index.html)")
-    for col in ("case", "verdict", "stage", "gear", "confidence", "interval (ms)", "expected (ms)",
-                "right"):  # fmt: skip
+    table = Table(title=f"{gs.name}: simulated records diagnosed ({out}/index.html)")
+    for col in ("case", "fault", "verdict", "stage", "gear", "conf.", "interval ms", "right"):
         table.add_column(col)
     timing = gs.planet_fault_timing
     for case in cases:
         d = case.diagnosis
         pairs = d.features.pairs
-        expected = timing[case.expected_member].interval_s if case.expected_member else None
+        interval = "—"
+        if case.expected_member and pairs is not None:
+            expected = timing[case.expected_member].interval_s
+            interval = f"{1e3 * pairs.interval_s:.1f} ({1e3 * expected:.1f})"
         table.add_row(
-            case.name, d.verdict, d.stage or "—", d.member or "—", f"{d.confidence:.2f}",
-            "—" if pairs is None or d.verdict == "healthy" else f"{1e3 * pairs.interval_s:.1f}",
-            "—" if expected is None else f"{1e3 * expected:.1f}",
-            "[green]✔[/]" if case.correct else "[red]✘[/]",
+            case.name, case.fault or "none", d.verdict, d.stage or "—", d.member or "—",
+            f"{d.confidence:.2f}", interval, "[green]✔[/]" if case.correct else "[red]✘[/]",
         )  # fmt: skip
-    Console().print(table)
+    table.caption = "interval: measured (expected from the geometry)"
+    console = Console()
+    console.width = max(console.width, 100)  # the fault specs are long; wrap them less
+    console.print(table)
 
 
 def main() -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ __all__ = ["DemoCase", "demo_cases", "run_demo"]
 
 SUMMARY_PAGE = "index.html"
 SUMMARY_JSON = "summary.json"
+DURATION_MARGIN = 1.25
 
 
 @dataclass(frozen=True)
@@ -44,10 +46,10 @@ class DemoCase:
 
 def demo_cases(gearset) -> list[tuple[str, str | None, str | None]]:
     """(name, fault spec, planet group) of each case: healthy, then tooth 1 of planet 1 of
-    each planet group missing."""
+    each planet group missing (the case is named after the group)."""
     cases: list[tuple[str, str | None, str | None]] = [("healthy", None, None)]
     for group in gearset.planet_groups:
-        cases.append((f"missing_tooth_{group}", f"missing_tooth:{group}_1", group))
+        cases.append((group, f"missing_tooth:{group}_1", group))
     return cases
 
 
@@ -72,9 +74,10 @@ def run_demo(
 ) -> list[DemoCase]:
     """Simulate, diagnose and report every case of :func:`demo_cases` into ``directory``.
 
-    ``duration_s`` defaults to the shortest record the diagnosis accepts for the gear set,
-    rounded up to a whole second. ``progress(message, fraction_done)`` is called as the
-    work goes. Nothing is overwritten unless ``overwrite`` is true.
+    ``duration_s`` defaults to a quarter more than the shortest record the diagnosis
+    accepts for the gear set, rounded up to a whole second (li2017: 3 s → 4 s).
+    ``progress(message, fraction_done)`` is called as the work goes. Nothing is
+    overwritten unless ``overwrite`` is true.
     """
     from epicycle.dynamics.integrate import simulate
     from epicycle.faults import parse_fault
@@ -88,7 +91,7 @@ def run_demo(
             "directory or allow overwriting (--force)"
         )
     if duration_s is None:
-        duration_s = float(int(required_duration_s(gearset)[0]) + 1)
+        duration_s = float(math.ceil(DURATION_MARGIN * required_duration_s(gearset)[0]))
     out.mkdir(parents=True, exist_ok=True)
     steps = 2 * len(cases)
     done = 0

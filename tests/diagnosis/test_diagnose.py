@@ -14,7 +14,7 @@ import json
 import numpy as np
 import pytest
 
-from epicycle.diagnosis import DiagnosisError, diagnose
+from epicycle.diagnosis import DiagnosisError, diagnose, required_duration_s
 
 from li2017_cases import CASES, OPERATING_POINTS
 
@@ -89,7 +89,7 @@ def test_the_json_summary_has_the_documented_keys(records, gearsets):
 def test_each_step_of_the_reasoning_is_kept_as_evidence(records, gearsets):
     result = _diagnose(records, gearsets, "paper", "p2s", snr_db=0.0)
     steps = [f.step for f in result.findings]
-    assert steps == ["band", "damage", "stage", "member"]
+    assert steps == ["band", "damage", "stage", "sidebands", "member"]
     assert "21.3 ms" in result.findings[-1].statement
 
 
@@ -106,3 +106,15 @@ def test_each_step_of_the_reasoning_is_kept_as_evidence(records, gearsets):
 def test_records_that_cannot_be_diagnosed_say_why(li2017, signal, fs, says):
     with pytest.raises(DiagnosisError, match=says):
         diagnose(signal, fs, li2017)
+
+
+@pytest.mark.parametrize("case", ["p1", "p2r"])
+def test_a_record_of_just_the_required_length_keeps_the_stages_apart(records, gearsets, case):
+    # 3 s puts li2017's 8 Hz and 8.667 Hz two frequency bins apart: still two stages.
+    gs = gearsets["paper"]
+    need, _ = required_duration_s(gs)
+    response = records["paper", case]
+    x = response.channel("rot_acc:r")[: round(need * response.fs_hz) + 1]
+    result = diagnose(x, response.fs_hz, gs)
+    assert (result.stage, result.member) == (STAGE[case], case)
+    assert "p1" not in result.findings[2].statement or case == "p1"

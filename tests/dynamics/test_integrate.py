@@ -118,6 +118,16 @@ def test_measurement_noise_has_the_asked_snr_and_is_reproducible(li2017, model):
     assert abs(np.corrcoef(a, y - x)[0, 1]) < 0.1
 
 
+@pytest.mark.parametrize("suffix", [".h5", ".csv"])
+def test_a_noisy_record_is_written_with_its_noise(li2017, model, tmp_path, suffix):
+    from epicycle.signal.io import read_signal
+
+    noisy = simulate(li2017, 0.05, model=model).with_noise(0.0, seed=2)
+    path = noisy.save(tmp_path / f"noisy{suffix}")
+    written = read_signal(path, channel="rot_acc:r").x
+    assert written == pytest.approx(noisy.channel("rot_acc:r"), rel=1e-8, abs=1e-9)
+
+
 def test_speed_ripple_phase_modulates_the_mesh_harmonics(li2017, model):
     # ω(t) = ω0 (1 + ε sin 2π f t) advances the mesh phase by ε f_m/f (1 − cos 2π f t):
     # the line at f_m keeps J0(β) of its amplitude and sidebands of J1(β) appear at ±f,

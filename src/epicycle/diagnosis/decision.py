@@ -13,8 +13,11 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    envelope power around it. With a
    baseline record of the healthy machine, the comb must in addition hold clearly more
    power than in the baseline (``BASELINE_GAIN``).
-2. **Which stage?** The stage of the strongest detected comb; the sidebands of the mesh
-   harmonics (when computed) and the impulse period must agree.
+2. **Which stage?** The stage of the strongest detected comb. The sidebands
+   k·f_mesh ± m·f_fault around that stage's mesh harmonics back it when they stand
+   ``SIDEBAND_PRESENT_DB`` above the floor and ``SIDEBAND_MARGIN_DB`` above those around
+   the other stages' harmonics; sidebands clearly stronger on another stage count
+   against it; sidebands lost in noise say nothing.
 3. **Which gear?** Gears whose fault frequencies the envelope cannot tell apart (the
    p2s and p2r planets of li2017 share 8.667 Hz) are told apart by the interval between
    the two impulses of a pair: the candidate whose damaged-tooth interval (eqs. 12–17)
@@ -42,16 +45,25 @@ KURTOSIS_SIGNIFICANCE = 10.0
 DETECTION_HARMONIC_SHARE = 0.6
 FULL_SCORE_FRACTION = 0.2
 BASELINE_GAIN = 2.0
+# Sideband energy over the local floor that counts as present: noise alone gives about
+# +5 dB (each line is the largest of a few bins measured against a median).
+SIDEBAND_PRESENT_DB = 8.0
+SIDEBAND_MARGIN_DB = 3.0
+SIDEBAND_CONTRADICTION = 0.6
 INTERVAL_TOLERANCE_MESH_PERIODS = 0.25
 
 
 @dataclass(frozen=True)
 class Finding:
-    """One step of the reasoning: what was measured, what was expected, and what it says."""
+    """One step of the reasoning: what was measured, what was expected, and what it says.
+
+    ``supports`` is true when the finding backs the verdict, false when it speaks against
+    it, and ``None`` when it says nothing either way (e.g. sidebands lost in noise).
+    """
 
     step: str
     statement: str
-    supports: bool
+    supports: bool | None
     score: float
 
     def to_dict(self) -> dict[str, Any]:
@@ -170,7 +182,9 @@ def _detected(comb: HarmonicComb, baseline: HarmonicComb | None) -> bool:
 
 
 def _same_frequency(a: Candidate, b: Candidate, resolution_hz: float) -> bool:
-    return abs(a.fault_hz - b.fault_hz) <= max(2 * resolution_hz, 1e-6 * a.fault_hz)
+    """Fault frequencies the envelope cannot tell apart: less than a frequency bin apart
+    (the record length check keeps distinct ones at least two bins apart)."""
+    return abs(a.fault_hz - b.fault_hz) < resolution_hz
 
 
 def _interval_tolerance_s(candidate: Candidate, gearset) -> float:
@@ -295,6 +309,7 @@ def decide(
         )
     )
 
+    stage_score *= _sideband_evidence(features, best, baseline, findings)
     member, member_score = _member(features, group, gearset, findings)
     if member is not None:
         chosen = features.candidates[member]
@@ -308,6 +323,51 @@ def decide(
         features=features,
         **context,
     )
+
+
+def _sideband_evidence(
+    features: Features, best: Candidate, baseline: Features | None, findings: list[Finding]
+) -> float:
+    """Whether the fault frequency modulates the meshes of the stage it was put in."""
+    stages = sorted({sid for sid, member in features.sidebands if member == best.member})
+    level = {sid: features.sidebands[sid, best.member].total_energy_over_floor_db for sid in stages}
+    own = max(level[sid] for sid in best.stages)
+    others = [level[sid] for sid in stages if sid not in best.stages]
+    other = max(others) if others else -math.inf
+    words = ", ".join(f"stage {sid} {level[sid]:.1f} dB" for sid in stages)
+    change = ""
+    if baseline is not None:
+        deltas = [
+            features.sidebands[sid, best.member]
+            .relative_to(baseline.sidebands[sid, best.member])
+            .total_db
+            for sid in best.stages
+        ]
+        change = f"; {max(deltas):+.1f} dB against the baseline"
+    text = f"sidebands ±m·{best.fault_hz:.3f} Hz of the mesh harmonics over the floor: {words}"
+    if own >= SIDEBAND_PRESENT_DB and own >= other + SIDEBAND_MARGIN_DB:
+        findings.append(Finding("sidebands", text + change, supports=True, score=1.0))
+        return 1.0
+    if other >= SIDEBAND_PRESENT_DB and other >= own + SIDEBAND_MARGIN_DB:
+        findings.append(
+            Finding(
+                "sidebands",
+                text + change + " — stronger on another stage",
+                supports=False,
+                score=SIDEBAND_CONTRADICTION,
+            )
+        )
+        return SIDEBAND_CONTRADICTION
+    findings.append(
+        Finding(
+            "sidebands",
+            text + change + f" (present means ≥ {SIDEBAND_PRESENT_DB:g} dB): "
+            "no clear sidebands, no evidence either way",
+            supports=None,
+            score=1.0,
+        )
+    )
+    return 1.0
 
 
 def _member(
@@ -355,10 +415,10 @@ def _member(
     findings.append(
         Finding(
             "member",
-            f"impulse pairs repeat every {1e3 * pairs.period_s:.1f} ± "
-            f"{1e3 * pairs.period_std_s:.1f} ms (planet period of {member}: "
-            f"{1e3 * chosen.period_s:.1f} ms) with {1e3 * pairs.interval_s:.1f} ± "
-            f"{1e3 * pairs.interval_std_s:.1f} ms between the two impulses; expected "
+            f"impulse pairs repeat every {1e3 * pairs.period_s:.2f} ± "
+            f"{1e3 * pairs.period_std_s:.2f} ms (planet period of {member}: "
+            f"{1e3 * chosen.period_s:.2f} ms) with {1e3 * pairs.interval_s:.2f} ± "
+            f"{1e3 * pairs.interval_std_s:.2f} ms between the two impulses; expected "
             f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen, gearset):.1f} ms "
             "(a quarter mesh period)",
             supports=fit > math.exp(-0.5 * 3.0**2) and period_ok,

@@ -19,6 +19,7 @@ from epicycle.diagnosis.candidates import Candidate, candidates, healthy_envelop
 from epicycle.signal.envelope import envelope, find_peaks_at, squared_envelope_spectrum
 from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs
 from epicycle.signal.kurtogram import Kurtogram, fast_kurtogram
+from epicycle.signal.spectrum import SidebandEnergy, amplitude_spectrum, sideband_energy
 
 __all__ = ["Features", "HarmonicComb", "extract_features", "max_kurtogram_level"]
 
@@ -28,6 +29,8 @@ COMB_HARMONICS = 5
 SPEED_TOLERANCE = 0.004
 PEAK_SIGNIFICANCE = 3.0
 PAIR_PERIOD_MARGIN = 0.15
+SIDEBAND_HARMONICS = (1, 2, 3)
+SIDEBAND_ORDERS = (1, 2, 3)
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,10 @@ class Features:
         ``pairs_note``).
     pairs_note
         Why ``pairs`` is ``None``, else empty.
+    sidebands
+        Sidebands k·f_mesh ± m·f_fault (k, m = 1…3) of every candidate fault frequency
+        around the mesh harmonics of every stage, by ``(stage, member)``: whether the fault
+        frequency modulates that stage's meshes.
     candidates
         The candidates, by member.
     """
@@ -120,6 +127,7 @@ class Features:
     combs: dict[str, HarmonicComb]
     pairs: ImpulsePairs | None
     pairs_note: str
+    sidebands: dict[tuple[str, str], SidebandEnergy]
     candidates: dict[str, Candidate]
 
     @property
@@ -201,6 +209,19 @@ def _pairs(env: NDArray, fs: float, planets: list[Candidate]) -> tuple[ImpulsePa
         return None, str(exc)
 
 
+def _sidebands(x: NDArray, fs: float, gearset, found) -> dict[tuple[str, str], SidebandEnergy]:
+    spectrum = amplitude_spectrum(x, fs)
+    out = {}
+    for sid, stage in gearset.kinematics.stages.items():
+        for member, cand in found.items():
+            out[sid, member] = sideband_energy(
+                spectrum, fs, mesh_hz=stage.mesh_frequency_hz, fault_hz=cand.fault_hz,
+                harmonics=SIDEBAND_HARMONICS, orders=SIDEBAND_ORDERS,
+                tolerance_hz=spectrum.resolution_hz,
+            )  # fmt: skip
+    return out
+
+
 def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Features:
     """The fault features of record ``x`` (sampled at ``fs``) for every gear of ``gearset``.
 
@@ -230,5 +251,6 @@ def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Feat
         combs=combs,
         pairs=pairs,
         pairs_note=note,
+        sidebands=_sidebands(x, fs, gearset, found),
         candidates=found,
     )

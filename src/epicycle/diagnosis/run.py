@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 
 from epicycle.diagnosis.candidates import candidates
 from epicycle.diagnosis.decision import Diagnosis, decide
-from epicycle.diagnosis.features import extract_features
+from epicycle.diagnosis.features import SIDEBAND_HARMONICS, SIDEBAND_ORDERS, extract_features
 from epicycle.signal.io import SignalInputError, check_samples
 
 __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
@@ -19,7 +19,6 @@ __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
 # away).
 RESOLVING_BINS = 2.0
 PAIR_PERIODS = 8
-MESH_HARMONICS = 3
 
 
 class DiagnosisError(ValueError):
@@ -47,11 +46,14 @@ def required_duration_s(gearset) -> tuple[float, str]:
 
 
 def _check_sampling(x: np.ndarray, fs: float, gearset, *, label: str) -> None:
-    top = MESH_HARMONICS * max(s.mesh_frequency_hz for s in gearset.kinematics.stages.values())
-    if fs < 2 * top:
+    mesh = max(s.mesh_frequency_hz for s in gearset.kinematics.stages.values())
+    fault = max(c.fault_hz for c in candidates(gearset))
+    top = max(SIDEBAND_HARMONICS) * mesh + max(SIDEBAND_ORDERS) * fault
+    if fs <= 2 * top:
         raise DiagnosisError(
             f"{label}: fs = {fs:g} Hz is below twice the highest mesh harmonic examined "
-            f"({MESH_HARMONICS} × mesh frequency = {top:g} Hz): sample at ≥ {2 * top:g} Hz"
+            f"({max(SIDEBAND_HARMONICS)} × {mesh:g} Hz with its sidebands up to {top:g} Hz): "
+            f"sample above {2 * top:g} Hz"
         )
     need, why = required_duration_s(gearset)
     have = x.size / fs

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from epicycle.dynamics.sensors import DEFAULT_CHANNEL, channel
+from epicycle.dynamics.sensors import DEFAULT_CHANNEL
 
 __all__ = ["SUFFIXES", "save_response"]
 
@@ -27,7 +27,7 @@ def save_response(response, path: Path, channels: list[str] | None = None) -> Pa
     if suffix not in SUFFIXES:
         raise ValueError(f"cannot write {path.name}: use one of {', '.join(SUFFIXES)}")
     names = channels or [DEFAULT_CHANNEL]
-    data = {name: channel(response, name) for name in names}
+    data = {name: response.channel(name) for name in names}
     if suffix == ".csv":
         table = np.column_stack([response.time_s, *data.values()])
         np.savetxt(path, table, delimiter=",", header=",".join(["time_s", *names]),

@@ -129,8 +129,8 @@ def plot_envelope_spectrum(diagnosis):
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("squared envelope spectrum")
     ax.set_title(
-        f"Envelope spectrum of the {f.band_hz[0]:.0f}–{f.band_hz[1]:.0f} Hz band "
-        "(dotted: fault harmonics; red: significant; ×: on a line of the healthy set)",
+        f"Envelope spectrum, {f.band_hz[0]:.0f}–{f.band_hz[1]:.0f} Hz band (red: significant "
+        "harmonic, ×: on a healthy-set line)",
         fontsize=10,
     )
     ax.legend(fontsize=8, loc="upper right")

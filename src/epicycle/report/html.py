@@ -43,10 +43,10 @@ def _png(fig) -> bytes:
 def _findings_rows(diagnosis) -> str:
     rows = []
     for f in diagnosis.findings:
-        mark = "✔" if f.supports else "✘"
+        mark, style = {True: ("✔", "yes"), False: ("✘", "no"), None: ("–", "neutral")}[f.supports]
         rows.append(
             f"<tr><td>{html.escape(f.step)}</td><td>{html.escape(f.statement)}</td>"
-            f'<td class="{"yes" if f.supports else "no"}">{mark}</td><td>{f.score:.2f}</td></tr>'
+            f'<td class="{style}">{mark}</td><td>{f.score:.2f}</td></tr>'
         )
     return "\n".join(rows)
 
