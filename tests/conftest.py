@@ -10,9 +10,12 @@ import pytest
 from hypothesis import settings
 
 import epicycle
+from epicycle.dynamics.integrate import simulate
+from epicycle.faults import parse_fault
 from epicycle.gearset import GearSet
 
 from builders import simple_set
+from li2017_cases import CASES, OPERATING_POINTS, RECORD_S
 
 # CI runs the same examples every time (a red CI must mean a change broke something);
 # locally hypothesis explores new ones on every run.
@@ -32,3 +35,23 @@ def li2017() -> GearSet:
 @pytest.fixture
 def simple_description() -> dict[str, Any]:
     return simple_set()
+
+
+@pytest.fixture(scope="session")
+def records(li2017):
+    """Simulated li2017 responses by (operating point, case), noise-free (li2017_cases.py)."""
+    out = {}
+    for point, (speed, load) in OPERATING_POINTS.items():
+        gs = li2017.with_operating(input_speed_rpm=speed, load_torque_nm=load)
+        for case, spec in CASES.items():
+            faults = [parse_fault(spec, gs)] if spec else []
+            out[point, case] = simulate(gs, RECORD_S, faults=faults)
+    return out
+
+
+@pytest.fixture(scope="session")
+def gearsets(li2017):
+    return {
+        point: li2017.with_operating(input_speed_rpm=speed, load_torque_nm=load)
+        for point, (speed, load) in OPERATING_POINTS.items()
+    }

@@ -1,0 +1,87 @@
+"""``epicycle diagnose`` and ``epicycle demo``: the paper's method from the command line."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from epicycle.cli import app
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def saved(records, tmp_path_factory):
+    """The li2017 p1 and healthy records at 0 dB SNR, as the simulator writes them."""
+    folder = tmp_path_factory.mktemp("records")
+    paths = {}
+    for case in ("healthy", "p1"):
+        response = records["paper", case].with_noise(0.0, 7)
+        paths[case] = response.save(folder / f"{case}.h5")
+        paths[case + ".csv"] = response.save(folder / f"{case}.csv")
+    return paths
+
+
+def test_diagnose_json_names_the_planet_and_its_evidence(saved):
+    # the speed and fs come from the simulator's file
+    result = runner.invoke(app, ["diagnose", str(saved["p1"]), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert (data["verdict"], data["stage"], data["member"]) == ("damaged", "1", "p1")
+    assert data["impulse_interval_s"] == pytest.approx(0.0595, abs=1.5e-3)
+    assert data["envelope_peaks_hz"][0] == pytest.approx(8.0, abs=0.3)
+    assert {"level", "fc_hz", "bw_hz", "kmax"} <= set(data["kurtogram"])
+
+
+def test_diagnose_against_a_baseline_with_a_report(saved, tmp_path):
+    args = ["diagnose", str(saved["p1.csv"]), "--speed", "700", "--channel", "rot_acc:r",
+            "--baseline", str(saved["healthy.csv"]), "--report", str(tmp_path / "r")]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "DAMAGED: p1 (stage 1)" in result.stdout
+    assert re.search(r"(dB above|absent from) the\s+│?\s*baseline", result.stdout)
+    assert (tmp_path / "r" / "index.html").exists()
+    again = runner.invoke(app, args)
+    assert again.exit_code == 2 and "pass --force" in again.output
+
+
+@pytest.mark.parametrize(
+    ("extra", "says"),
+    [
+        (["--speed", "0"], "--speed must be a non-zero"),
+        (["--channel", "acc:nothing"], "acc:nothing"),
+        (["--speed", "100"], "at least 21 s is needed"),
+    ],
+)
+def test_diagnose_refuses_what_it_cannot_do(saved, extra, says):
+    result = runner.invoke(app, ["diagnose", str(saved["p1"]), *extra])
+    assert result.exit_code == 2
+    assert says in result.output.replace("\n", " ")
+
+
+def test_a_plain_array_needs_fs_and_speed(tmp_path):
+    path = tmp_path / "x.npy"
+    np.save(path, np.random.default_rng(0).normal(size=40_000))
+    no_fs = runner.invoke(app, ["diagnose", str(path), "--speed", "700"])
+    assert no_fs.exit_code == 2 and "--fs" in no_fs.output
+    no_speed = runner.invoke(app, ["diagnose", str(path), "--fs", "5120"])
+    assert no_speed.exit_code == 2 and "--speed" in no_speed.output
+    noise = runner.invoke(app, ["diagnose", str(path), "--fs", "5120", "--speed", "700", "--json"])
+    assert noise.exit_code == 0, noise.output
+    assert json.loads(noise.stdout)["verdict"] == "healthy"
+
+
+def test_demo_simulates_and_diagnoses_the_papers_four_cases(tmp_path):
+    result = runner.invoke(app, ["demo", "--out", str(tmp_path / "demo"), "--snr", "0"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "demo" / "summary.json").read_text())
+    assert set(summary["cases"]) == {"healthy", "p1", "p2s", "p2r"}
+    assert all(case["correct"] for case in summary["cases"].values())
+    for case in summary["cases"]:
+        assert (tmp_path / "demo" / case / "index.html").exists()
+    again = runner.invoke(app, ["demo", "--out", str(tmp_path / "demo")])
+    assert again.exit_code == 2 and "--force" in again.output
