@@ -31,6 +31,10 @@ from epicycle.signal.checks import check_fs
 
 __all__ = ["ImpulsePairs", "find_impulse_pairs", "impulse_times"]
 
+# Pairs of impulses further apart than this many periods add little to the period estimate
+# (its uncertainty falls as the cycle count) and would make long records quadratic.
+MAX_REFINE_CYCLES = 64
+
 
 @dataclass(frozen=True)
 class ImpulsePairs:
@@ -95,11 +99,24 @@ def impulse_times(
     return peaks / fs, props["peak_heights"]
 
 
-def _kernel_density(values, weights, grid, width):
+def _kernel_density(values, weights, grid, width, chunk: int = 512):
+    """Sum of Gaussian kernels (σ = ``width``) at ``values`` with ``weights``, on ``grid``."""
     out = np.zeros_like(grid)
-    for v, w in zip(values, weights, strict=True):
-        out += w * np.exp(-0.5 * ((grid - v) / width) ** 2)
+    for start in range(0, values.size, chunk):
+        v = values[start : start + chunk, None]
+        w = weights[start : start + chunk, None]
+        out += np.sum(w * np.exp(-0.5 * ((grid[None, :] - v) / width) ** 2), axis=0)
     return out
+
+
+def _pairs_within(times: NDArray, max_lag: float) -> tuple[NDArray, NDArray]:
+    """Index pairs (i, j), i < j, of the sorted ``times`` at most ``max_lag`` apart."""
+    ends = np.searchsorted(times, times + max_lag, side="right")
+    counts = ends - np.arange(times.size) - 1
+    i = np.repeat(np.arange(times.size), counts)
+    starts = np.cumsum(counts) - counts
+    j = np.arange(i.size) - np.repeat(starts, counts) + i + 1
+    return i, j
 
 
 def find_impulse_pairs(
@@ -154,8 +171,9 @@ def find_impulse_pairs(
     width = resolution_s if resolution_s is not None else max(2.0 / fs, 2e-4)
     weights = heights / heights.max()
 
-    # 2. period: density of pairwise time differences within the range
-    i, j = np.triu_indices(times.size, k=1)
+    # 2. period: density of pairwise time differences within the range (pairs up to
+    # MAX_REFINE_CYCLES periods apart: enough for the refinement, linear in the record)
+    i, j = _pairs_within(times, min(duration, MAX_REFINE_CYCLES * high))
     lags = times[j] - times[i]
     keep = (lags > low - 3 * width) & (lags < high + 3 * width)
     grid = np.arange(low, high, width / 4.0)
@@ -177,7 +195,7 @@ def find_impulse_pairs(
             period = float(np.sum(lags[close] * c) / np.sum(c**2))
             residual = lags[close] - c * period
             period_std = float(max(np.std(residual), width / 10) / math.sqrt(np.sum(c**2)))
-        if max_cycles * period > duration:
+        if max_cycles * period > min(duration, MAX_REFINE_CYCLES * high):
             break
         max_cycles *= 2
 
