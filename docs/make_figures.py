@@ -5,7 +5,10 @@ planet p1_1, p2s_1 and p2r_1, the damaged tooth coming into contact at t = 0. Fi
 the simulated signal (ring rotational acceleration, 700 r/min, 200 N·m, 5120 Hz) and its
 spectrum, healthy and for the three missing-tooth cases. ``housing_sensor.png``: the ring's
 rotational acceleration against the housing accelerometer, bearings only and with the
-planet-pass path, for a missing tooth on p2r_1.
+planet-pass path, for a missing tooth on p2r_1. ``diagnosis_p2r_*.png``: what the
+diagnosis of a 4 s record of that case at 10 dB SNR shows (the paper's Figs. 14–16 on a
+simulated signal): the kurtogram, the envelope spectrum, the impulse pairs and the zoomed
+spectrum.
 """
 
 from __future__ import annotations
@@ -97,11 +100,28 @@ def housing_figure(gearset) -> None:
     print(f"wrote {FIGURES / 'housing_sensor.png'}")
 
 
+def diagnosis_figures(gearset) -> None:
+    from epicycle.diagnosis import diagnose
+    from epicycle.plotting import load_pyplot
+    from epicycle.report.figures import FIGURES as DIAGNOSIS_FIGURES
+
+    response = simulate(gearset, 4.0, faults=[parse_fault("missing_tooth:p2r_1", gearset)])
+    noisy = response.with_noise(10.0, seed=0)
+    result = diagnose(noisy.channel("rot_acc:r"), noisy.fs_hz, gearset)
+    for name in ("kurtogram", "envelope_spectrum", "impulse_pairs", "zoom_spectrum"):
+        fig = DIAGNOSIS_FIGURES[name][1](result)
+        path = FIGURES / f"diagnosis_p2r_{name}.png"
+        fig.savefig(path, dpi=110)
+        load_pyplot().close(fig)
+        print(f"wrote {path}")
+
+
 def main() -> None:
     FIGURES.mkdir(exist_ok=True)
     gearset = epicycle.load_preset("li2017")
     signal_figures(gearset)
     housing_figure(gearset)
+    diagnosis_figures(gearset)
     time = np.arange(0.0, 0.26, 1.0 / 51200.0)
     for name, (spec, meshes) in CASES.items():
         fault = parse_fault(spec, gearset)

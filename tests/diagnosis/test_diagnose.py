@@ -118,3 +118,16 @@ def test_a_record_of_just_the_required_length_keeps_the_stages_apart(records, ge
     result = diagnose(x, response.fs_hz, gs)
     assert (result.stage, result.member) == (STAGE[case], case)
     assert "p1" not in result.findings[2].statement or case == "p1"
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("case", ["p2s", "p2r"])
+def test_near_the_limit_an_unmatched_interval_leaves_the_planet_open(records, gearsets, case, seed):
+    # 3 s at -13 dB: the impulse pairs are barely there; a planet group is named only if
+    # its damaged-tooth interval matches what was measured.
+    gs = gearsets["paper"]
+    response = records["paper", case].with_noise(-13.0, seed)
+    x = response.channel("rot_acc:r")[: 3 * 5120 + 1]
+    result = diagnose(x, response.fs_hz, gs)
+    assert result.member in (None, case)
+    assert result.stage in (None, STAGE[case])

@@ -7,10 +7,10 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    noise gives in a band of that width (a healthy set's deterministic mesh vibration and
    noise stay below about 5; a missing tooth gives 18 or more at -10 dB SNR). Its fault
    characteristic frequency then shows in the envelope of that band as a comb of
-   harmonics carrying a real share of the envelope power. A candidate is *detected* when
-   at least 60 % of its usable harmonics (those not on a line the healthy set makes
-   itself) are significant peaks and the comb holds at least ``DETECTION_FRACTION`` of the
-   envelope power around it. With a
+   harmonics carrying a real share of the envelope's line power. A candidate is
+   *detected* when at least 60 % of its usable harmonics (those not on a line the healthy
+   set makes itself) are significant peaks and the comb holds at least
+   ``DETECTION_FRACTION`` of the power of the envelope's spectral lines around it. With a
    baseline record of the healthy machine, the comb must in addition hold clearly more
    power than in the baseline (``BASELINE_GAIN``).
 2. **Which stage?** The stage of the strongest detected comb. The sidebands
@@ -23,7 +23,9 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    the two impulses of a pair: the candidate whose damaged-tooth interval (eqs. 12–17)
    matches the measured one. The impulses mark where the damaged tooth's single-contact
    gap is, up to about a quarter of a mesh period from the pitch point the interval is
-   defined at: that is the model tolerance.
+   defined at: that is the model tolerance. An interval more than
+   ``INTERVAL_MATCH_SIGMAS`` from every candidate leaves the gear open (the stage is still
+   named) rather than naming the nearest.
 
 The confidence is the product of the three steps' scores (each in 0…1); for a healthy
 verdict it is one minus the strongest candidate's damage score.
@@ -40,10 +42,10 @@ from epicycle.diagnosis.features import Features, HarmonicComb
 
 __all__ = ["DETECTION_FRACTION", "Diagnosis", "Finding", "decide"]
 
-DETECTION_FRACTION = 0.05
+DETECTION_FRACTION = 0.3
 KURTOSIS_SIGNIFICANCE = 10.0
 DETECTION_HARMONIC_SHARE = 0.6
-FULL_SCORE_FRACTION = 0.2
+FULL_SCORE_FRACTION = 0.6
 BASELINE_GAIN = 2.0
 # Sideband energy over the local floor that counts as present: noise alone gives about
 # +5 dB (each line is the largest of a few bins measured against a median).
@@ -51,6 +53,7 @@ SIDEBAND_PRESENT_DB = 8.0
 SIDEBAND_MARGIN_DB = 3.0
 SIDEBAND_CONTRADICTION = 0.6
 INTERVAL_TOLERANCE_MESH_PERIODS = 0.25
+INTERVAL_MATCH_SIGMAS = 3.0
 
 
 @dataclass(frozen=True)
@@ -211,7 +214,7 @@ def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosi
             f"no fault characteristic frequency dominates the envelope: the strongest comb, "
             f"{strongest.member} at {strongest.fault_hz:.3f} Hz, has {strongest.n_counted} of "
             f"{strongest.n_usable} usable harmonics and {100 * strongest.fraction:.1f} % of "
-            f"the envelope power (damage needs {100 * DETECTION_FRACTION:.0f} %)",
+            f"the envelope's line power (damage needs {100 * DETECTION_FRACTION:.0f} %)",
             supports=True,
             score=1.0 - score,
         )
@@ -281,7 +284,7 @@ def decide(
             f"the envelope shows {comb.n_counted} of {comb.n_usable} usable harmonics of "
             f"{comb.fault_hz:.3f} Hz, the fault frequency of "
             f"{' and '.join(c.member for c in group)}, holding {100 * comb.fraction:.1f} % "
-            f"of the envelope power{gain}",
+            f"of the envelope's line power{gain}",
             supports=True,
             score=detect_score,
         )
@@ -412,6 +415,15 @@ def _member(
     expected = ", ".join(
         f"{c.member} {1e3 * c.interval_s:.1f} ms ({' → '.join(c.meshes)})" for c in planets
     )
+    matched = fit > math.exp(-0.5 * INTERVAL_MATCH_SIGMAS**2) and period_ok
+    verdict = (
+        ""
+        if matched or len(group) == 1
+        else (
+            f" — the interval matches none of them within {INTERVAL_MATCH_SIGMAS:g} σ: the gear "
+            "is left open"
+        )
+    )
     findings.append(
         Finding(
             "member",
@@ -420,9 +432,11 @@ def _member(
             f"{1e3 * chosen.period_s:.2f} ms) with {1e3 * pairs.interval_s:.2f} ± "
             f"{1e3 * pairs.interval_std_s:.2f} ms between the two impulses; expected "
             f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen, gearset):.1f} ms "
-            "(a quarter mesh period)",
-            supports=fit > math.exp(-0.5 * 3.0**2) and period_ok,
+            f"(a quarter mesh period){verdict}",
+            supports=matched,
             score=min(1.0, score),
         )
     )
+    if verdict:
+        return None, 1.0 / len(group)
     return member, min(1.0, score)

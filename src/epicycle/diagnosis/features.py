@@ -10,9 +10,11 @@ the fault frequency as sidebands of the mesh harmonics of the stage that carries
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.signal
 from numpy.typing import NDArray
 
 from epicycle.diagnosis.candidates import Candidate, candidates, healthy_envelope_lines_hz
@@ -54,8 +56,10 @@ class HarmonicComb:
     power
         Envelope power in the present, unambiguous harmonics (sum of their peak bins ±1).
     fraction
-        ``power`` over all envelope power between 0.5·f_fault and 5.5·f_fault: how much of
-        the envelope the comb explains.
+        ``power`` over the power of all spectral lines of the envelope between 0.5·f_fault
+        and 5.5·f_fault (local maxima above 3× the median there): how much of the
+        envelope's periodic content the comb explains. Lines, not the noise floor, so that
+        the share does not fall as a longer record spreads the noise over more bins.
     """
 
     member: str
@@ -114,6 +118,8 @@ class Features:
         frequency modulates that stage's meshes.
     candidates
         The candidates, by member.
+    timings_s
+        Wall time of each stage of the analysis (s), in order.
     """
 
     fs_hz: float
@@ -129,6 +135,7 @@ class Features:
     pairs_note: str
     sidebands: dict[tuple[str, str], SidebandEnergy]
     candidates: dict[str, Candidate]
+    timings_s: dict[str, float] = field(default_factory=dict)
 
     @property
     def kurtosis_significance(self) -> float:
@@ -145,6 +152,24 @@ class Features:
 def max_kurtogram_level(n_samples: int, nlevel: int = 8) -> int:
     """The deepest kurtogram level (at most ``nlevel``) a record of this length allows."""
     return max(1, min(nlevel, int(math.log2(n_samples)) - 7))
+
+
+def _line_bins(ses_hz: NDArray, ses: NDArray, low_hz: float, high_hz: float) -> list[int]:
+    """Bins of the spectral lines between ``low_hz`` and ``high_hz``: local maxima above
+    ``PEAK_SIGNIFICANCE`` times the median there."""
+    lo, hi = np.searchsorted(ses_hz, [low_hz, high_hz])
+    band = ses[lo:hi]
+    if band.size < 3:
+        return []
+    peaks, _ = scipy.signal.find_peaks(band, height=PEAK_SIGNIFICANCE * float(np.median(band)))
+    return list(lo + peaks)
+
+
+def _line_power(ses: NDArray, bins: list[int]) -> float:
+    """Power of the lines at ``bins``: each peak bin and its neighbours (the window's main
+    lobe), a bin shared by two lines counted once."""
+    covered = {j for i in bins for j in range(max(i - 1, 0), min(i + 2, ses.size))}
+    return float(np.sum(ses[sorted(covered)])) if covered else 0.0
 
 
 def _comb(
@@ -171,13 +196,14 @@ def _comb(
             for h, tol in zip(harmonics, tolerance, strict=True)
         ]
     )
-    power = 0.0
-    for f, counted in zip(found, present & ~ambiguous, strict=True):
-        if counted:
-            i = int(np.argmin(np.abs(ses_hz - f)))
-            power += float(np.sum(ses[max(i - 1, 0) : i + 2]))
-    in_range = (ses_hz >= 0.5 * fault_hz) & (ses_hz <= (COMB_HARMONICS + 0.5) * fault_hz)
-    total = float(np.sum(ses[in_range]))
+    counted = [
+        int(np.argmin(np.abs(ses_hz - f)))
+        for f, c in zip(found, present & ~ambiguous, strict=True)
+        if c
+    ]
+    lines = _line_bins(ses_hz, ses, 0.5 * fault_hz, (COMB_HARMONICS + 0.5) * fault_hz)
+    power = _line_power(ses, counted)
+    total = _line_power(ses, sorted(set(lines) | set(counted)))
     return HarmonicComb(
         member=member,
         fault_hz=fault_hz,
@@ -230,15 +256,30 @@ def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Feat
     record was taken at.
     """
     found = {c.member: c for c in candidates(gearset)}
+    timings: dict[str, float] = {}
+    clock = time.perf_counter()
+
+    def lap(stage: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[stage] = now - clock
+        clock = now
+
     kurtogram = fast_kurtogram(x, fs, nlevel=max_kurtogram_level(x.size, nlevel))
+    lap("kurtogram")
     band = _envelope_band(kurtogram, fs)
     env = envelope(x, fs, band=band)
     ses_hz, ses = squared_envelope_spectrum(x, fs, band=band)
+    lap("envelope")
     resolution = fs / x.size
     top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found.values())
     lines = np.asarray(healthy_envelope_lines_hz(gearset, top))
     combs = {m: _comb(m, c.fault_hz, ses_hz, ses, lines, resolution) for m, c in found.items()}
+    lap("fault harmonics")
     pairs, note = _pairs(env, fs, [c for c in found.values() if c.kind == "planet"])
+    lap("impulse pairs")
+    sidebands = _sidebands(x, fs, gearset, found)
+    lap("sidebands")
     return Features(
         fs_hz=fs,
         duration_s=x.size / fs,
@@ -251,6 +292,7 @@ def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Feat
         combs=combs,
         pairs=pairs,
         pairs_note=note,
-        sidebands=_sidebands(x, fs, gearset, found),
+        sidebands=sidebands,
         candidates=found,
+        timings_s=timings,
     )
