@@ -43,7 +43,7 @@ def record(gs) -> Path:
     start = time.perf_counter()
     response = simulate(gs, DURATION_S, faults=[parse_fault(FAULT, gs)], noise_snr_db=0.0)
     print(f"simulated {DURATION_S:g} s in {time.perf_counter() - start:.1f} s (not counted)")
-    return response.save(CACHE)
+    return response.save(CACHE, states=False)
 
 
 def main() -> None:

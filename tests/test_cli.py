@@ -182,6 +182,19 @@ def test_simulate_hdf5_carries_the_metadata(tmp_path):
         assert "epicycle_version" in f.attrs
 
 
+def test_simulate_without_states_writes_only_the_channels(tmp_path):
+    import h5py
+
+    out = tmp_path / "sig.h5"
+    result = runner.invoke(
+        app, ["simulate", "--duration", "0.02", "--no-states", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        assert set(f) == {"time_s", "channels"}
+        assert f["channels"]["rot_acc:r"].shape == (102,)
+
+
 @pytest.mark.parametrize(
     ("args", "says"),
     [

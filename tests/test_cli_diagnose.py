@@ -85,3 +85,29 @@ def test_demo_simulates_and_diagnoses_the_papers_four_cases(tmp_path):
         assert (tmp_path / "demo" / case / "index.html").exists()
     again = runner.invoke(app, ["demo", "--out", str(tmp_path / "demo")])
     assert again.exit_code == 2 and "--force" in again.output
+
+
+def test_diagnose_order_tracks_with_a_tacho_column(li2017, tmp_path):
+    # a p2r fault under a 3 % speed fluctuation, the input shaft's once-per-rev tacho
+    # beside the signal in one CSV
+    import math
+
+    from epicycle.dynamics.integrate import simulate
+    from epicycle.faults import parse_fault
+
+    eps, f = 0.03, 0.5
+    response = simulate(li2017, 4.0, faults=[parse_fault("missing_tooth:p2r_1", li2017)],
+                        speed_ripple=(eps, f)).with_noise(0.0, 2)  # fmt: skip
+    t = response.time_origin_s + response.time_s
+    revs = li2017.kinematics.members["s2"].speed_hz * (
+        t + eps / (2 * math.pi * f) * (1 - np.cos(2 * math.pi * f * t))
+    )
+    table = np.column_stack([response.time_s, response.channel("rot_acc:r"), np.mod(revs, 1) < 0.5])
+    path = tmp_path / "run.csv"
+    np.savetxt(path, table, delimiter=",", header="time_s,acc,tacho", comments="")
+    args = ["diagnose", str(path), "--speed", "700", "--channel", "acc", "--json"]
+    tracked = runner.invoke(app, [*args, "--tacho", "tacho"])
+    assert tracked.exit_code == 0, tracked.output
+    data = json.loads(tracked.stdout)
+    assert (data["stage"], data["member"]) == ("2", "p2r")
+    assert data["findings"][0]["step"] == "order tracking"

@@ -420,6 +420,10 @@ def simulate(
             "e.g. --speed-ripple 0.01 1."
         ),
     ] = None,
+    states: Annotated[
+        bool,
+        typer.Option(help="HDF5: also write every DOF's signals and the mesh forces."),
+    ] = True,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
 ) -> None:
     """Simulate the vibration of the gear set (healthy or with tooth faults)."""
@@ -459,7 +463,7 @@ def simulate(
     except (SimulationError, ValueError) as exc:
         raise _fail(str(exc)) from None
     if out is not None:
-        response.save(out, channels)
+        response.save(out, channels, states=states)
         typer.echo(f"wrote {out}")
     if plot is not None:
         response.plot(channels[0], path=plot)
@@ -554,6 +558,11 @@ def diagnose(
         Path | None,
         typer.Option(help="Record of the healthy machine (same speed, channel and fs)."),
     ] = None,
+    tacho: Annotated[
+        str | None,
+        typer.Option(help="Tacho channel of the input member in the same file(s): order track."),
+    ] = None,
+    pulses_per_rev: Annotated[int, typer.Option(help="Tacho pulses per revolution.")] = 1,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     report: Annotated[
         Path | None,
@@ -574,6 +583,12 @@ def diagnose(
             if baseline is not None
             else None
         )
+        pulses = None if tacho is None else read_signal(signal, channel=tacho, fs=fs).x
+        base_pulses = (
+            read_signal(baseline, channel=tacho, fs=fs).x
+            if tacho is not None and baseline is not None
+            else None
+        )
     except SignalInputError as exc:
         raise _fail(str(exc)) from None
     if speed is None:
@@ -591,6 +606,7 @@ def diagnose(
             record.x, record.fs_hz, gs,
             baseline=None if reference is None else reference.x,
             baseline_fs=None if reference is None else reference.fs_hz,
+            tacho=pulses, baseline_tacho=base_pulses, pulses_per_rev=pulses_per_rev,
         )  # fmt: skip
     except DiagnosisError as exc:
         raise _fail(str(exc)) from None

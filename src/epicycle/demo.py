@@ -107,7 +107,7 @@ def run_demo(
         response = simulate(
             gearset, duration_s, fs_hz=fs_hz, faults=faults, noise_snr_db=snr_db, seed=seed
         )
-        path = response.save(out / f"{name}.h5")
+        path = response.save(out / f"{name}.h5", states=False)
         records[name] = (response.channel("rot_acc:r"), path)
         done += 1
     healthy = records["healthy"][0]

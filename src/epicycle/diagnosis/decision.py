@@ -231,11 +231,20 @@ def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosi
 
 
 def decide(
-    features: Features, gearset, *, baseline: Features | None = None, speed_rpm: float = 0.0
+    features: Features,
+    gearset,
+    *,
+    baseline: Features | None = None,
+    speed_rpm: float = 0.0,
+    preliminaries: list[Finding] | None = None,
 ) -> Diagnosis:
-    """The diagnosis of a record from its features (see the module docstring)."""
+    """The diagnosis of a record from its features (see the module docstring).
+
+    ``preliminaries`` are findings about how the record was prepared (order tracking),
+    listed first.
+    """
     context = {"baseline": baseline, "gearset_name": gearset.name, "speed_rpm": speed_rpm}
-    findings: list[Finding] = []
+    findings: list[Finding] = list(preliminaries or [])
     k = features.kurtogram
     findings.append(
         Finding(

@@ -8,9 +8,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from epicycle.diagnosis.candidates import candidates
-from epicycle.diagnosis.decision import Diagnosis, decide
+from epicycle.diagnosis.decision import Diagnosis, Finding, decide
 from epicycle.diagnosis.features import SIDEBAND_HARMONICS, SIDEBAND_ORDERS, extract_features
 from epicycle.signal.io import SignalInputError, check_samples
+from epicycle.signal.tsa import order_track, tacho_pulse_times
 
 __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
 
@@ -71,6 +72,44 @@ def _as_record(x: ArrayLike, fs: float, label: str) -> tuple[np.ndarray, float]:
     return arr - arr.mean(), fs_hz
 
 
+def _order_tracked(x, fs, tacho, pulses_per_rev, gearset, label):
+    """``x`` resampled at uniform input-shaft angle from its tacho, as a constant-speed
+    record at the mean speed: the record, its equivalent fs, the gear set at that speed and
+    what was done."""
+    try:
+        pulses = tacho_pulse_times(np.asarray(tacho, dtype=float), fs,
+                                   pulses_per_rev=pulses_per_rev)  # fmt: skip
+        tracked = order_track(x, fs, pulse_times=pulses, pulses_per_rev=pulses_per_rev)
+    except ValueError as exc:
+        raise DiagnosisError(f"{label}: tacho: {exc}") from None
+    revolution_s = np.diff(pulses[::pulses_per_rev])
+    mean_hz = (pulses.size - 1) / pulses_per_rev / (pulses[-1] - pulses[0])
+    fs_eq = tracked.samples_per_rev * mean_hz
+    sign = 1.0 if gearset.spec.operating.input_speed >= 0 else -1.0
+    tracked_set = gearset.with_operating(input_speed_rpm=sign * 60.0 * mean_hz)
+    spread = 100.0 * (revolution_s.max() - revolution_s.min()) / revolution_s.mean()
+    note = Finding(
+        "order tracking",
+        f"{label} resampled at {tracked.samples_per_rev} samples per input revolution from "
+        f"{pulses.size} tacho pulses ({pulses_per_rev} per revolution): mean speed "
+        f"{60.0 * mean_hz:.1f} r/min, revolution times spread {spread:.2f} %; analysed as "
+        f"a constant-speed record at {fs_eq:.1f} Hz",
+        supports=None,
+        score=1.0,
+    )
+    return tracked.x - tracked.x.mean(), fs_eq, tracked_set, note
+
+
+def _prepared(x, fs, gearset, tacho, pulses_per_rev, label):
+    arr, fs = _as_record(x, fs, label)
+    notes = []
+    if tacho is not None:
+        arr, fs, gearset, note = _order_tracked(arr, fs, tacho, pulses_per_rev, gearset, label)
+        notes.append(note)
+    _check_sampling(arr, fs, gearset, label=label)
+    return arr, fs, gearset, notes
+
+
 def diagnose(
     x: ArrayLike,
     fs: float,
@@ -78,6 +117,9 @@ def diagnose(
     *,
     baseline: ArrayLike | None = None,
     baseline_fs: float | None = None,
+    tacho: ArrayLike | None = None,
+    baseline_tacho: ArrayLike | None = None,
+    pulses_per_rev: int = 1,
     nlevel: int = 8,
 ) -> Diagnosis:
     """Diagnose a gear set from a vibration record (Li et al. 2017's method, automated).
@@ -90,10 +132,17 @@ def diagnose(
         Its sampling frequency (Hz).
     gearset
         The gear set, at the operating speed the record was taken at
-        (``gearset.with_operating(input_speed_rpm=…)``).
+        (``gearset.with_operating(input_speed_rpm=…)``). With a tacho, only the sign of
+        the speed is used: the mean speed comes from the tacho.
     baseline, baseline_fs
         Optional record of the same machine in a healthy state, at the same speed (its
         ``fs`` defaults to ``fs``): damage is then judged relative to it.
+    tacho, baseline_tacho
+        Optional tachometer signal of the input member, sampled with the record: the record
+        is then order tracked (resampled at uniform shaft angle), so that a speed that
+        drifts or fluctuates during the record does not smear the fault frequencies.
+    pulses_per_rev
+        Tacho pulses per revolution of the input member.
     nlevel
         Deepest kurtogram level (reduced for short records).
 
@@ -106,16 +155,19 @@ def diagnose(
     ------
     DiagnosisError
         For an empty, constant or non-finite record, a record too short to resolve the
-        gear set's fault frequencies (the message gives the length needed), or ``fs`` below
-        twice the highest mesh harmonic examined.
+        gear set's fault frequencies (the message gives the length needed), ``fs`` below
+        twice the highest mesh harmonic examined, or a tacho without enough pulses.
     """
-    arr, fs = _as_record(x, fs, "record")
-    _check_sampling(arr, fs, gearset, label="record")
-    features = extract_features(arr, fs, gearset, nlevel=nlevel)
+    arr, fs, tracked_set, notes = _prepared(x, fs, gearset, tacho, pulses_per_rev, "record")
+    features = extract_features(arr, fs, tracked_set, nlevel=nlevel)
     base = None
     if baseline is not None:
-        b, bfs = _as_record(baseline, fs if baseline_fs is None else baseline_fs, "baseline")
-        _check_sampling(b, bfs, gearset, label="baseline")
-        base = extract_features(b, bfs, gearset, nlevel=nlevel)
-    speed_rpm = gearset.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
-    return decide(features, gearset, baseline=base, speed_rpm=float(speed_rpm))
+        b, bfs, base_set, base_notes = _prepared(
+            baseline, fs if baseline_fs is None else baseline_fs, gearset, baseline_tacho,
+            pulses_per_rev, "baseline",
+        )  # fmt: skip
+        notes += base_notes
+        base = extract_features(b, bfs, base_set, nlevel=nlevel)
+    speed_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
+    return decide(features, tracked_set, baseline=base, speed_rpm=float(speed_rpm),
+                  preliminaries=notes)  # fmt: skip

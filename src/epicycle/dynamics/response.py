@@ -104,12 +104,15 @@ class Response:
 
         return plot_response(self, channel or DEFAULT_CHANNEL, path=path, **kwargs)
 
-    def save(self, path: str | Path, channels: list[str] | None = None) -> Path:
-        """Write to HDF5 (``.h5``, every signal and the metadata) or CSV (``.csv``:
-        ``time_s`` then one column per channel)."""
+    def save(
+        self, path: str | Path, channels: list[str] | None = None, *, states: bool = True
+    ) -> Path:
+        """Write to HDF5 (``.h5``: the channels, every DOF's signals and mesh force unless
+        ``states`` is false, and the metadata) or CSV (``.csv``: ``time_s`` then one column
+        per channel)."""
         from epicycle.dynamics.output import save_response
 
-        return save_response(self, Path(path), channels)
+        return save_response(self, Path(path), channels, states=states)
 
     @property
     def metadata(self) -> dict[str, Any]:
