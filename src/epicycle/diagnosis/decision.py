@@ -37,6 +37,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from epicycle.diagnosis.candidates import Candidate
 from epicycle.diagnosis.features import Features, HarmonicComb
 
@@ -44,6 +46,7 @@ __all__ = ["DETECTION_FRACTION", "Diagnosis", "Finding", "decide"]
 
 DETECTION_FRACTION = 0.3
 KURTOSIS_SIGNIFICANCE = 10.0
+HIDDEN_COMB_CONFIDENCE = 0.5
 DETECTION_HARMONIC_SHARE = 0.6
 FULL_SCORE_FRACTION = 0.6
 BASELINE_GAIN = 2.0
@@ -205,6 +208,16 @@ def _interval_likelihoods(features: Features, group: list[Candidate], gearset) -
     return out
 
 
+def _hidden_combs(features: Features) -> list[HarmonicComb]:
+    """Combs whose harmonics are present but all on lines the healthy set makes itself."""
+    return [
+        c
+        for c in features.combs.values()
+        if c.n_usable == 0
+        and np.count_nonzero(c.present) >= DETECTION_HARMONIC_SHARE * c.present.size
+    ]
+
+
 def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosis:
     strongest = max(features.combs.values(), key=_damage_score)
     score = _damage_score(strongest)
@@ -219,11 +232,28 @@ def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosi
             score=1.0 - score,
         )
     )
+    confidence = 1.0 - score
+    hidden = (
+        _hidden_combs(features) if features.kurtosis_significance >= KURTOSIS_SIGNIFICANCE else []
+    )
+    if hidden:
+        confidence = min(confidence, HIDDEN_COMB_CONFIDENCE)
+        findings.append(
+            Finding(
+                "healthy lines",
+                "the record is impulsive and the envelope shows harmonics of "
+                + ", ".join(f"{c.fault_hz:.3f} Hz ({c.member})" for c in hidden)
+                + ", which the healthy set makes by itself (planet pass, mesh beats): damage "
+                "there cannot be told from them without a baseline record (--baseline)",
+                supports=False,
+                score=HIDDEN_COMB_CONFIDENCE,
+            )
+        )
     return Diagnosis(
         verdict="healthy",
         stage=None,
         member=None,
-        confidence=1.0 - score,
+        confidence=confidence,
         findings=tuple(findings),
         features=features,
         **context,

@@ -30,6 +30,7 @@ COMB_HARMONICS = 5
 # speed a user states is rarely known better than this.
 SPEED_TOLERANCE = 0.004
 PEAK_SIGNIFICANCE = 3.0
+BASELINE_RISE = 4.0
 PAIR_PERIOD_MARGIN = 0.15
 SIDEBAND_HARMONICS = (1, 2, 3)
 SIDEBAND_ORDERS = (1, 2, 3)
@@ -50,7 +51,8 @@ class HarmonicComb:
     ambiguous
         Whether each falls on a line the healthy gear set makes by itself (mesh beats,
         planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`):
-        such a harmonic is not counted as evidence.
+        such a harmonic is not counted as evidence, unless a baseline record is given and
+        the harmonic stands ``BASELINE_RISE`` times higher above its floor than there.
     ratio
         Peak over local floor, per harmonic.
     power
@@ -179,6 +181,7 @@ def _comb(
     ses: NDArray,
     healthy_lines: NDArray,
     resolution_hz: float,
+    baseline: HarmonicComb | None,
 ) -> HarmonicComb:
     harmonics = fault_hz * np.arange(1, COMB_HARMONICS + 1)
     tolerance = np.maximum(1.5 * resolution_hz, SPEED_TOLERANCE * harmonics)
@@ -196,6 +199,10 @@ def _comb(
             for h, tol in zip(harmonics, tolerance, strict=True)
         ]
     )
+    if baseline is not None:
+        # a healthy-set line that now stands far higher above its floor than in the
+        # healthy machine's record is the fault's, not the healthy set's
+        ambiguous &= ~(ratio >= BASELINE_RISE * baseline.ratio)
     counted = [
         int(np.argmin(np.abs(ses_hz - f)))
         for f, c in zip(found, present & ~ambiguous, strict=True)
@@ -248,8 +255,13 @@ def _sidebands(x: NDArray, fs: float, gearset, found) -> dict[tuple[str, str], S
     return out
 
 
-def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Features:
+def extract_features(
+    x: NDArray, fs: float, gearset, *, nlevel: int = 8, baseline: Features | None = None
+) -> Features:
     """The fault features of record ``x`` (sampled at ``fs``) for every gear of ``gearset``.
+
+    With the features of a ``baseline`` record of the healthy machine, fault harmonics on
+    the healthy set's own lines count when they have risen well above the baseline.
 
     ``x`` must already be checked (finite, long enough; see
     :func:`epicycle.diagnosis.diagnose`). ``gearset`` carries the operating speed the
@@ -274,7 +286,18 @@ def extract_features(x: NDArray, fs: float, gearset, *, nlevel: int = 8) -> Feat
     resolution = fs / x.size
     top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found.values())
     lines = np.asarray(healthy_envelope_lines_hz(gearset, top))
-    combs = {m: _comb(m, c.fault_hz, ses_hz, ses, lines, resolution) for m, c in found.items()}
+    combs = {
+        m: _comb(
+            m,
+            c.fault_hz,
+            ses_hz,
+            ses,
+            lines,
+            resolution,
+            None if baseline is None else baseline.combs.get(m),
+        )
+        for m, c in found.items()
+    }
     lap("fault harmonics")
     pairs, note = _pairs(env, fs, [c for c in found.values() if c.kind == "planet"])
     lap("impulse pairs")

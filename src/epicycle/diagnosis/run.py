@@ -158,8 +158,7 @@ def diagnose(
         gear set's fault frequencies (the message gives the length needed), ``fs`` below
         twice the highest mesh harmonic examined, or a tacho without enough pulses.
     """
-    arr, fs, tracked_set, notes = _prepared(x, fs, gearset, tacho, pulses_per_rev, "record")
-    features = extract_features(arr, fs, tracked_set, nlevel=nlevel)
+    arr, fs_rec, tracked_set, notes = _prepared(x, fs, gearset, tacho, pulses_per_rev, "record")
     base = None
     if baseline is not None:
         b, bfs, base_set, base_notes = _prepared(
@@ -168,6 +167,7 @@ def diagnose(
         )  # fmt: skip
         notes += base_notes
         base = extract_features(b, bfs, base_set, nlevel=nlevel)
+    features = extract_features(arr, fs_rec, tracked_set, nlevel=nlevel, baseline=base)
     speed_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
     return decide(features, tracked_set, baseline=base, speed_rpm=float(speed_rpm),
                   preliminaries=notes)  # fmt: skip
