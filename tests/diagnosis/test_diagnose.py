@@ -131,3 +131,19 @@ def test_near_the_limit_an_unmatched_interval_leaves_the_planet_open(records, ge
     result = diagnose(x, response.fs_hz, gs)
     assert result.member in (None, case)
     assert result.stage in (None, STAGE[case])
+
+
+@pytest.mark.parametrize("channel", ["housing_acc", "housing_acc:90:pass", "rot_acc:c"])
+@pytest.mark.parametrize("case", list(CASES))
+def test_other_sensors_give_the_same_diagnosis(records, gearsets, channel, case):
+    # a housing accelerometer (bearing path, with and without the planet-pass path) and
+    # the carrier's rotation, at 0 dB SNR
+    import warnings
+
+    response = records["paper", case].with_noise(0.0, 4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the planet-pass path's aliasing warning
+        x = response.channel(channel)
+    result = diagnose(x, response.fs_hz, gearsets["paper"])
+    expected = (None, None) if case == "healthy" else (STAGE[case], case)
+    assert (result.stage, result.member) == expected
