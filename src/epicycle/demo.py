@@ -144,7 +144,12 @@ def _write_summary(out: Path, results: list[DemoCase], gearset, duration_s, snr_
     for c in results:
         d = c.diagnosis
         pairs = d.features.pairs
-        interval = "—" if pairs is None else f"{1e3 * pairs.interval_s:.1f} ms"
+        expected = gearset.planet_fault_timing.get(c.expected_member) if c.expected_member else None
+        interval = (
+            "—"
+            if pairs is None or expected is None
+            else (f"{1e3 * pairs.interval_s:.1f} ms ({1e3 * expected.interval_s:.1f} ms expected)")
+        )
         rows.append(
             f'<tr><td><a href="{c.name}/index.html">{html.escape(c.name)}</a></td>'
             f"<td>{html.escape(c.fault or 'none')}</td><td>{d.verdict}</td>"
