@@ -187,7 +187,7 @@ def test_simulate_hdf5_carries_the_metadata(tmp_path):
         (["--channel", "nope"], "unknown channel 'nope'"),
         (["--fs", "200"], "must exceed twice it"),
         (["--fault", "missing_tooth:p9_1"], "no gear 'p9_1'"),
-        (["--method", "Euler"], "method must be 'explicit'"),
+        (["--method", "Euler"], "method must be 'fox-goodwin', 'explicit'"),
         (["--out", "x.txt"], "use one of .h5, .hdf5, .csv"),
     ],
 )

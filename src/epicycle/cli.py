@@ -395,8 +395,12 @@ def simulate(
         float, typer.Option(help="Settling time dropped before the record (s).")
     ] = 0.05,
     method: Annotated[
-        str, typer.Option(help="'explicit' (default) or a solve_ivp method: BDF, Radau, LSODA.")
-    ] = "explicit",
+        str,
+        typer.Option(
+            help="'fox-goodwin' (default), 'explicit' (central differences) or a "
+            "solve_ivp method: BDF, Radau, LSODA."
+        ),
+    ] = "fox-goodwin",
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Write .h5 or .csv.", dir_okay=False)
     ] = None,

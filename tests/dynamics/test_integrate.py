@@ -93,7 +93,7 @@ def test_an_unstable_step_is_refused(li2017, model):
     [
         ({"duration_s": -1.0}, "duration_s must be a positive number"),
         ({"fs_hz": 300.0}, "must exceed twice it"),
-        ({"method": "Euler"}, "method must be 'explicit' or one of BDF, Radau, LSODA"),
+        ({"method": "Euler"}, "method must be 'fox-goodwin', 'explicit' or one of BDF, Radau"),
         ({"settle_s": -0.1}, "settle_s must be 0 or more"),
         ({"time_origin": "fault"}, "needs at least one fault"),
     ],

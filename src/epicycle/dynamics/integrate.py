@@ -1,16 +1,26 @@
 """Simulating the vibration of a gear set: the fast default integrator and solve_ivp.
 
-:func:`simulate` runs the compiled explicit scheme of :mod:`epicycle.dynamics.kernel`
-with a fixed step below the stability limit of the stiffest mode at peak mesh
-stiffness, starting from static equilibrium under load. ``method="BDF"``, ``"Radau"`` or
-``"LSODA"`` runs the same model with :func:`scipy.integrate.solve_ivp` (analytic
-Jacobian), as a reference.
+:func:`simulate` runs a compiled fixed-step Newmark scheme of
+:mod:`epicycle.dynamics.kernel` with the step below the stability limit at peak mesh
+stiffness, starting from static equilibrium under load: ``method="fox-goodwin"`` (the
+default, β = 1/12) or ``"explicit"`` (central differences, β = 0, the previous default).
+``method="BDF"``, ``"Radau"`` or ``"LSODA"`` runs the same model with
+:func:`scipy.integrate.solve_ivp` (analytic Jacobian), as a reference.
 
-Why an explicit scheme: the model is linear, its stiffness jumps every time a tooth pair
-enters or leaves contact, and its highest modes (~17 kHz for li2017) lie far above the
-band of interest. Adaptive implicit solvers shrink their steps at every jump and refactor
-their matrices; a fixed explicit step of ~12 µs costs a few hundred multiply–adds, needs
-no factorisation, and resolves the jumps as they come.
+Why a fixed step with the mesh stiffness taken explicitly: the model is linear, its
+stiffness jumps every time a tooth pair enters or leaves contact, and its highest modes
+(~19 kHz for li2017) lie far above the band of interest. Adaptive implicit solvers shrink
+their steps at every jump and refactor their matrices; a fixed step of ~16 µs with one
+constant matrix costs a few thousand multiply–adds, needs no factorisation, and resolves
+the jumps as they come.
+
+Why Fox–Goodwin (β = 1/12) rather than central differences: the constant part β h² K̂ of
+the implicit increment raises the stability limit from 2/ω_max to √6/ω_max (li2017: from
+16.8 to 20.6 µs), and the period error of the scheme is of fourth order instead of second,
+so that at its 1.25× larger step (12 instead of 15 steps per 5120 Hz sample) li2017's
+default channel is closer to a converged reference (0.13 % against 0.22 %). Larger β
+allows larger steps but loses accuracy: β = 1/6 (linear acceleration) is stable to 25 µs,
+but at 10 steps per sample its rotational displacements are 1.5 % off Radau.
 """
 
 from __future__ import annotations
@@ -23,7 +33,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.signal
-import scipy.sparse
 from numpy.typing import NDArray
 
 from epicycle.dynamics.assembly import GearSetModel
@@ -34,8 +43,17 @@ from epicycle.stiffness.tvms import resolve_time_origin
 
 __all__ = ["SimulationError", "StepChoice", "choose_step", "rigid_body_mode", "simulate"]
 
-#: Fraction of the stability limit 2/ω_max used as the step.
+#: Fraction of the stability limit used as the step.
 STEP_SAFETY = 0.8
+#: The compiled schemes and their Newmark β (γ = ½ for both).
+COMPILED_METHODS = {"fox-goodwin": 1.0 / 12.0, "explicit": 0.0}
+SCHEME_NAMES = {
+    "fox-goodwin": "Newmark β = 1/12 (Fox–Goodwin), mesh stiffness explicit",
+    "explicit": "explicit Newmark (central differences)",
+}
+#: Instants over the longest mesh period, besides peak stiffness, at which the frozen
+#: stiffness is checked for stability of the chosen step.
+STABILITY_SAMPLES = 8
 #: The output filter's cut-off as a fraction of the output sampling frequency.
 FILTER_CUTOFF = 0.42
 SOLVE_IVP_METHODS = ("BDF", "Radau", "LSODA")
@@ -47,12 +65,14 @@ class SimulationError(RuntimeError):
 
 @dataclass(frozen=True)
 class StepChoice:
-    """The internal step: ``substeps`` steps per output sample of ``1/fs``."""
+    """The internal step: ``substeps`` steps per output sample of ``1/fs``; ``beta`` the
+    scheme's Newmark β."""
 
     step_s: float
     substeps: int
     highest_frequency_hz: float
     stability_limit_s: float
+    beta: float = 0.0
 
 
 def rigid_body_mode(model: GearSetModel) -> NDArray[np.float64] | None:
@@ -101,57 +121,97 @@ def static_state(model: GearSetModel, t: float, rigid: NDArray[np.float64] | Non
     return np.linalg.solve(system, np.append(f, 0.0))[:n]
 
 
-def _amplification(h: float, m: NDArray[np.float64], k: NDArray[np.float64],
-                   c: NDArray[np.float64]) -> NDArray[np.float64]:  # fmt: skip
-    """The kernel's step as a linear map of the state (q, v, a) for constant K and C."""
+def _amplification(
+    h: float,
+    beta: float,
+    m: NDArray[np.float64],
+    k: NDArray[np.float64],
+    c: NDArray[np.float64],
+    k_hat: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The kernel's step as a linear map of the state (q, v, a) for constant K and C
+    (``k_hat`` the constant matrix of the implicit increment)."""
     n = m.shape[0]
     eye, zero = np.eye(n), np.zeros((n, n))
-    solve = np.linalg.inv(m + 0.5 * h * c)
-    q_new = np.hstack([eye, h * eye, 0.5 * h * h * eye])
+    bh2 = beta * h * h
+    solve = np.linalg.inv(m + 0.5 * h * c + bh2 * k_hat)
+    q_pred = np.hstack([eye, h * eye, 0.5 * h * h * eye])
     v_half = np.hstack([zero, eye, 0.5 * h * eye])
-    a_new = -solve @ (k @ q_new + c @ v_half)
+    a_old = np.hstack([zero, zero, eye])
+    a_new = -solve @ (k @ q_pred + c @ v_half - bh2 * k_hat @ a_old)
+    q_new = q_pred + bh2 * (a_new - a_old)
     return np.vstack([q_new, v_half + 0.5 * h * a_new, a_new])
 
 
-def choose_step(model: GearSetModel, fs_hz: float, step_s: float | None = None) -> StepChoice:
-    """The internal step for ``fs_hz`` (see :func:`_choose_step`), found once per model."""
+def mesh_stiffness_range(model: GearSetModel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The least and the largest k_g of every mesh instance over two periods of the longest
+    mesh period (N/m), found once per model."""
+    cache = model.__dict__
+    if "_mesh_stiffness_range" not in cache:
+        samples = model.plan.evaluate(_stiffness_times(model, 4001))
+        cache["_mesh_stiffness_range"] = samples.min(axis=1), samples.max(axis=1)
+    return cache["_mesh_stiffness_range"]
+
+
+def _stiffness_times(model: GearSetModel, count: int) -> NDArray[np.float64]:
+    return np.linspace(0.0, 2.0 * max(model.plan.mesh_period_s), count)
+
+
+def choose_step(model: GearSetModel, fs_hz: float, step_s: float | None = None,
+                method: str = "fox-goodwin") -> StepChoice:  # fmt: skip
+    """The internal step of a compiled ``method`` for ``fs_hz`` (see :func:`_choose_step`),
+    found once per model."""
     cache = model.__dict__.setdefault("_step_choices", {})
-    key = (float(fs_hz), step_s)
+    key = (float(fs_hz), step_s, method)
     if key not in cache:
-        cache[key] = _choose_step(model, fs_hz, step_s)
+        cache[key] = _choose_step(model, fs_hz, step_s, COMPILED_METHODS[method])
     return cache[key]
 
 
-def _choose_step(model: GearSetModel, fs_hz: float, step_s: float | None) -> StepChoice:
+def _choose_step(model: GearSetModel, fs_hz: float, step_s: float | None,
+                 beta: float) -> StepChoice:  # fmt: skip
     """The largest step of the form 1/(fs·N) within the stability limit.
 
-    The limit is found for the stiffness matrix with every mesh at its peak stiffness
-    (the stiffest state the set passes through) and the damping matrix, from the
-    spectral radius of the kernel's own step map (damping that is not proportional
-    changes the undamped 2/ω_max); :data:`STEP_SAFETY` of it is used, leaving room for
-    the growth of k_g within a step.
+    The limit is found from the spectral radius of the kernel's own step map (damping
+    that is not proportional changes the undamped limits 2/ω_max and √6/ω_max), first for
+    the stiffness matrix with every mesh at its peak stiffness (the stiffest state the set
+    passes through, and the matrix of the scheme's implicit increment) and then lowered,
+    if need be, to keep the step map stable at the stiffness frozen at
+    :data:`STABILITY_SAMPLES` instants of the longest mesh period and with every mesh at
+    its least stiffness (with β > 0 the implicit increment at peak stiffness no longer
+    matches the stiffness there). :data:`STEP_SAFETY` of the limit is used, leaving room
+    for the growth of k_g within a step.
     """
-    peak = model.plan.evaluate(np.linspace(0.0, 2.0 * max(model.plan.mesh_period_s), 4001))
     g = model.mesh_gradients
-    k_peak = model.support_stiffness + (g.T * peak.max(axis=1)) @ g
+    least, peak = mesh_stiffness_range(model)
+    k_peak = model.support_stiffness + (g.T * peak) @ g
     m = model.mass_matrix()
     omega_max = math.sqrt(scipy.linalg.eigh(k_peak, m, eigvals_only=True)[-1])
     c = model.damping_matrix()
+    times = _stiffness_times(model, 4 * STABILITY_SAMPLES + 1)[: 2 * STABILITY_SAMPLES : 2]
+    samples = model.plan.evaluate(times)
+    states = [k_peak] + [model.support_stiffness + (g.T * k) @ g for k in (*samples.T, least)]
     rigid = rigid_body_mode(model)
     if rigid is not None:
         # The rigid rotation has a double eigenvalue 1 in the step map (a Jordan block),
         # which round-off would report as growth: test the motion without it.
         basis = scipy.linalg.null_space((m @ rigid)[None, :])
-        m, k_peak, c = (basis.T @ x @ basis for x in (m, k_peak, c))
+        m, c = (basis.T @ x @ basis for x in (m, c))
+        states = [basis.T @ x @ basis for x in states]
 
-    def stable(h: float) -> bool:
-        return np.abs(np.linalg.eigvals(_amplification(h, m, k_peak, c))).max() <= 1 + 1e-9
+    def stable(h: float, k: NDArray[np.float64]) -> bool:
+        amplification = _amplification(h, beta, m, k, c, states[0])
+        return np.abs(np.linalg.eigvals(amplification)).max() <= 1 + 1e-9
 
-    lo, hi = 0.0, 2.5 / omega_max
-    for _ in range(24):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
-    limit = lo
+    limit = 3.0 / omega_max  # above the undamped limit of either scheme
+    for k in states:
+        if stable(limit, k):
+            continue
+        lo, hi = 0.0, limit
+        for _ in range(16):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if stable(mid, k) else (lo, mid)
+        limit = lo
     if step_s is None:
         substeps = math.ceil(1.0 / (fs_hz * STEP_SAFETY * limit))
     else:
@@ -164,7 +224,7 @@ def _choose_step(model: GearSetModel, fs_hz: float, step_s: float | None) -> Ste
                 f"step below {limit:.3g} s"
             )
         substeps = max(1, math.ceil(1.0 / (fs_hz * step_s)))
-    return StepChoice(1.0 / (fs_hz * substeps), substeps, omega_max / (2 * math.pi), limit)
+    return StepChoice(1.0 / (fs_hz * substeps), substeps, omega_max / (2 * math.pi), limit, beta)
 
 
 def output_filter(substeps: int) -> NDArray[np.float64]:
@@ -173,16 +233,6 @@ def output_filter(substeps: int) -> NDArray[np.float64]:
         return np.ones(1)
     taps = 16 * substeps + 1
     return scipy.signal.firwin(taps, FILTER_CUTOFF * 2.0 / substeps, window=("kaiser", 8.0))
-
-
-def _supports(model: GearSetModel):
-    """CSR pattern shared by the support stiffness and damping, and the values of each."""
-    k, c = model.support_stiffness, model.support_damping
-    pattern = scipy.sparse.csr_matrix((np.abs(k) + np.abs(c)) > 0)
-    rows = np.repeat(np.arange(k.shape[0]), np.diff(pattern.indptr))
-    cols = pattern.indices
-    return (pattern.indptr.astype(np.int64), cols.astype(np.int64),
-            np.ascontiguousarray(k[rows, cols]), np.ascontiguousarray(c[rows, cols]))  # fmt: skip
 
 
 def _shared_lookups(model: GearSetModel) -> NDArray[np.int64]:
@@ -221,7 +271,7 @@ def simulate(
     faults: Sequence[ToothFault] = (),
     settle_s: float = 0.05,
     time_origin: str | float = "gearset",
-    method: str = "explicit",
+    method: str = "fox-goodwin",
     step_s: float | None = None,
     rtol: float = 1e-6,
     atol: float | None = None,
@@ -253,10 +303,11 @@ def simulate(
         Gear-set time of the record's t = 0: ``"gearset"`` (0), ``"fault"`` (the first
         fault's first contact) or a number of seconds.
     method
-        ``"explicit"`` (the default, compiled) or a :func:`scipy.integrate.solve_ivp`
-        method: ``"BDF"``, ``"Radau"``, ``"LSODA"``.
+        A compiled fixed-step scheme, ``"fox-goodwin"`` (the default: Newmark β = 1/12)
+        or ``"explicit"`` (central differences, β = 0), or a
+        :func:`scipy.integrate.solve_ivp` method: ``"BDF"``, ``"Radau"``, ``"LSODA"``.
     step_s
-        Internal step of the explicit scheme; default: chosen from the stability limit.
+        Internal step of the compiled schemes; default: chosen from the stability limit.
     rtol, atol
         Tolerances for solve_ivp.
     model
@@ -266,7 +317,7 @@ def simulate(
     chunk_s
         Simulated time between progress reports.
     anti_alias
-        Low-pass filter the accelerations before sampling (explicit method); with
+        Low-pass filter the accelerations before sampling (compiled schemes); with
         ``False`` they are point samples, like those of solve_ivp.
     initial_state
         Displacements and velocities at the start (default: static equilibrium under
@@ -276,7 +327,7 @@ def simulate(
         reproducible (see :meth:`Response.with_noise`).
     speed_ripple
         ``(ε, f)``: a slow fluctuation of the running speed, ω(t) = ω₀ (1 + ε sin 2π f t),
-        as in the paper's experiment (explicit method only). It moves the tooth-pair
+        as in the paper's experiment (compiled schemes only). It moves the tooth-pair
         timing of every mesh (frequency modulation of the mesh and fault frequencies); the
         small inertia torques of the speed change are left out. ε below 0.2, f below a
         tenth of the lowest mesh frequency.
@@ -307,11 +358,15 @@ def simulate(
                 f"speed_ripple must be (ε, f) with 0 ≤ ε < 0.2 and 0 < f < {low / 10:.1f} Hz "
                 f"(a tenth of the lowest mesh frequency), got {speed_ripple!r}"
             )
-        if method != "explicit":
-            raise SimulationError("speed_ripple is available with the explicit method only")
-    if method != "explicit" and method not in SOLVE_IVP_METHODS:
+        if method not in COMPILED_METHODS:
+            raise SimulationError(
+                f"speed_ripple is available with the compiled schemes only "
+                f"({', '.join(COMPILED_METHODS)})"
+            )
+    if method not in COMPILED_METHODS and method not in SOLVE_IVP_METHODS:
+        compiled = ", ".join(f"'{name}'" for name in COMPILED_METHODS)
         raise SimulationError(
-            f"method must be 'explicit' or one of {', '.join(SOLVE_IVP_METHODS)}, got {method!r}"
+            f"method must be {compiled} or one of {', '.join(SOLVE_IVP_METHODS)}, got {method!r}"
         )
     model = model or GearSetModel(gearset, faults)
     try:
@@ -334,16 +389,16 @@ def simulate(
         if q0.shape != (model.n_dof,) or v0.shape != (model.n_dof,):
             raise SimulationError(f"initial_state needs two arrays of {model.n_dof} values")
     started = time.perf_counter()
-    if method == "explicit":
-        choice = choose_step(model, fs_hz, step_s)
+    if method in COMPILED_METHODS:
+        choice = choose_step(model, fs_hz, step_s, method)
         fir = output_filter(choice.substeps) if anti_alias else np.ones(1)
-        out = _run_explicit(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz,
+        out = _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz,
                             fir, *ripple)  # fmt: skip
-        info = {"method": "explicit Newmark (central differences)", "step_s": choice.step_s,
+        info = {"method": SCHEME_NAMES[method], "step_s": choice.step_s,
                 "substeps": choice.substeps,
                 "highest_frequency_hz": choice.highest_frequency_hz}  # fmt: skip
     else:
-        # Sampled at the explicit scheme's internal rate and filtered the same way, so
+        # Sampled at the default scheme's internal rate and filtered the same way, so
         # that the two paths give comparable accelerations.
         substeps = choose_step(model, fs_hz, step_s).substeps if anti_alias else 1
         fir = output_filter(substeps) if anti_alias else np.ones(1)
@@ -374,35 +429,76 @@ def simulate(
     )
 
 
-def _run_explicit(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz, fir,
+@dataclass(frozen=True)
+class _KernelArrays:
+    """The constant arrays the compiled kernel works with, laid out once per model; the
+    operators of each (step, β) are kept in ``operators``."""
+
+    m_diag: NDArray[np.float64]
+    g_idx: NDArray[np.int64]
+    g_val: NDArray[np.float64]
+    k_ref: NDArray[np.float64]
+    tables: tuple
+    operators: dict
+
+
+def _kernel_arrays(model: GearSetModel) -> _KernelArrays:
+    if "_kernel_arrays" not in model.__dict__:
+        g_idx, g_val = _mesh_rows(model)
+        tables = (*model.plan.kernel_arrays, _shared_lookups(model))
+        model.__dict__["_kernel_arrays"] = _KernelArrays(
+            np.diag(model.mass_matrix()).copy(), g_idx, g_val, mesh_stiffness_range(model)[1],
+            tuple(np.ascontiguousarray(x) for x in tables), {},
+        )  # fmt: skip
+    return model.__dict__["_kernel_arrays"]
+
+
+def _operators(model: GearSetModel, arrays: _KernelArrays, h: float | None,
+               beta: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
+    """S F and [S K̂ | S C | S Gᵀ] of the kernel (see :func:`~epicycle.dynamics.kernel.run`),
+    S = (M + h/2 C + β h² K̂)⁻¹ or, with ``h=None``, M⁻¹; rows zero-padded to a multiple
+    of the kernel's BLOCK."""
+    from epicycle.dynamics.kernel import BLOCK
+
+    if (h, beta) not in arrays.operators:
+        g = model.mesh_gradients
+        k_hat = model.support_stiffness + (g.T * arrays.k_ref) @ g
+        c = model.damping_matrix()
+        if h is None:
+            solve = np.diag(1.0 / arrays.m_diag)
+        else:
+            solve = np.linalg.inv(np.diag(arrays.m_diag) + 0.5 * h * c + beta * h * h * k_hat)
+        rows = -(-model.n_dof // BLOCK) * BLOCK
+        s_force = np.zeros(rows)
+        s_force[: model.n_dof] = solve @ model.force_vector()
+        operator = np.zeros((rows, 2 * model.n_dof + g.shape[0]))
+        operator[: model.n_dof] = solve @ np.hstack([k_hat, c, g.T])
+        arrays.operators[(h, beta)] = s_force, operator
+    return arrays.operators[(h, beta)]
+
+
+def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz, fir,
                   ripple_amplitude=0.0, ripple_hz=1.0):  # fmt: skip
     from epicycle.dynamics.kernel import run, start
 
     n = model.n_dof
-    m_diag = np.diag(model.mass_matrix()).copy()
-    supports = _supports(model)
-    g_idx, g_val = _mesh_rows(model)
-    c_mesh = model.mesh_damping
-    force = model.force_vector()
+    arrays = _kernel_arrays(model)
     ripple = np.array([ripple_amplitude, 2.0 * math.pi * ripple_hz if ripple_amplitude else 1.0])
-    arrays = [*model.plan.kernel_arrays, _shared_lookups(model), ripple]
-    plan = tuple(np.ascontiguousarray(x) for x in arrays)
+    plan = (*arrays.tables, ripple)
     if rigid is None:
         rigid_vec, rigid_m = np.zeros(0), np.zeros(0)
     else:
-        rigid_vec, rigid_m = rigid, m_diag * rigid
+        rigid_vec, rigid_m = rigid, arrays.m_diag * rigid
     q, v = q0.copy(), v0.copy()
     a = np.empty(n)
-    ring = np.empty((n, fir.size))
-    k_now = np.empty(g_idx.shape[0])
-    start(t0, choice.step_s, q, v, a, ring, k_now, force, np.diag(1.0 / m_diag), *supports,
-          g_idx, g_val, c_mesh, plan)  # fmt: skip
-    solve = np.ascontiguousarray(
-        np.linalg.inv(np.diag(m_diag) + 0.5 * choice.step_s * model.damping_matrix())
-    )
+    ring = np.empty((fir.size, n))
+    k_now = np.empty(arrays.g_idx.shape[0])
+    meshes = (arrays.g_idx, arrays.g_val)
+    start(t0, choice.step_s, q, v, a, ring, k_now, *meshes, arrays.k_ref,
+          *_operators(model, arrays, None, 0.0), plan)  # fmt: skip
     out_q, out_v = np.empty((n_out, n)), np.empty((n_out, n))
     out_a = np.empty((n_out, n))
-    out_f = np.empty((n_out, g_idx.shape[0]))
+    out_f = np.empty((n_out, arrays.g_idx.shape[0]))
     delay = (fir.size - 1) // 2
     total = (n_out - 1) * choice.substeps + delay
     limit = 1e4 * max(np.abs(q0).max(), np.abs(static_state(model, t0, rigid)).max(), 1e-9)
@@ -410,8 +506,9 @@ def _run_explicit(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs
     first = 0
     while first < total:
         last = min(total, first + chunk)
-        status = run(t0, choice.step_s, first, last, choice.substeps, n_out, q, v, a, ring,
-                     k_now, force, solve, *supports, g_idx, g_val, c_mesh, plan, fir,
+        status = run(t0, choice.step_s, choice.beta, first, last, choice.substeps, n_out, q, v,
+                     a, ring, k_now, *meshes, model.mesh_damping, arrays.k_ref,
+                     *_operators(model, arrays, choice.step_s, choice.beta), plan, fir,
                      rigid_vec, rigid_m, out_q, out_v, out_a, out_f, limit)  # fmt: skip
         if status >= 0:
             raise SimulationError(

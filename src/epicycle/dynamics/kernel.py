@@ -1,21 +1,28 @@
-"""The compiled time-stepping kernel (Numba): explicit central differences with sparse forces.
+"""The compiled time-stepping kernel (Numba): Newmark steps with explicit mesh stiffness.
 
-The scheme is the explicit Newmark method (β = 0, γ = ½) — central differences in
-velocity form — with the damping force taken at the end-of-step velocity and each mesh
-stiffness averaged over the step around the instant it is applied (so that a tooth pair
-entering or leaving contact mid-step delivers the right impulse and the scheme stays
-second-order accurate through the jumps):
+The scheme is Newmark's method (γ = ½) in predictor form, with the damping force taken
+at the end-of-step velocity and each mesh stiffness averaged over the step around the
+instant it is applied (so that a tooth pair entering or leaving contact mid-step
+delivers the right impulse and the scheme stays second-order accurate through the
+jumps):
 
-    q⁺ = q + h v + h²/2 a,   v½ = v + h/2 a
-    (M + h/2 C) a⁺ = F − K(t⁺) q⁺ − C v½
-    v⁺ = v½ + h/2 a⁺
+    q̃ = q + h v + h²/2 a,   v½ = v + h/2 a
+    (M + h/2 C + β h² K̂) a⁺ = F − K(t⁺) q̃ − C v½ + β h² K̂ a
+    q⁺ = q̃ + β h² (a⁺ − a),   v⁺ = v½ + h/2 a⁺
 
-C is constant (c_g = μ_g · mean k_g), so (M + h/2 C)⁻¹ is computed once. Treating the
-damping this way keeps the stability limit of the undamped scheme, 2/ω_max, however
+K̂ is a constant stiffness matrix (the one with every mesh at its peak stiffness), so the
+matrix on the left is inverted once. With K(t) = K̂ this is exactly Newmark's method with
+parameter β; otherwise the implicit increment β h² (a⁺ − a) is taken at K̂ instead of
+K(t⁺), which perturbs each step by (K̂ − K(t⁺)) β h² (a⁺ − a) = O(h³), keeping the scheme
+second order. β = 0 gives explicit central differences, β = 1/12 the Fox–Goodwin
+scheme, whose period error is of fourth order and whose undamped stability limit is
+√6/ω_max instead of 2/ω_max (see :mod:`epicycle.dynamics.integrate`).
+
+Taking the damping implicitly keeps the stability limit of the undamped scheme however
 heavily the bearings are damped (li2017's 1e5 N·s/m bearings are overdamped; an explicit
-damping force would need a step ten times smaller). A step costs sparse products with
-the support stiffness and damping, a pass over the meshes (six coordinates each), one
-table lookup per mesh and one dense 39 × 39 product.
+damping force would need a step ten times smaller). A step costs sparse products with the
+support stiffness and damping, a pass over the meshes (six coordinates each), one table
+lookup per distinct mesh stiffness and one dense product with the inverted matrix.
 
 Outputs are taken every ``substeps`` steps. Accelerations pass a linear-phase FIR
 low-pass filter before they are sampled, as in a data-acquisition system, so that the
@@ -32,7 +39,7 @@ from numba import njit
 
 from epicycle.stiffness.kernel import window_stiffness
 
-__all__ = ["run", "start"]
+__all__ = ["BLOCK", "STIFFNESS_BLOCK", "run", "start"]
 
 # Numba's cache does not notice edits to the functions inlined from
 # epicycle.stiffness.kernel: after changing that file, delete the *.nbi/*.nbc files.
@@ -41,106 +48,135 @@ __all__ = ["run", "start"]
 # so that a diverging run is still caught.
 _FAST = {"reassoc", "contract", "nsz", "arcp"}
 
+#: Rows of the dense solve handled together; its matrix is padded to a multiple of this.
+BLOCK = 4
+#: Steps whose mesh stiffnesses are looked up together (it depends on time only).
+STIFFNESS_BLOCK = 16
+
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def _forces(t, h, q, v, out, force, s_ptr, s_idx, s_k, s_c, g_idx, g_val, c_mesh, k_now, plan):
-    """out = F − K(t) q − C v in one pass over the supports and one over the meshes.
+def _mesh_stiffness(
+    t0, h, first, times, k_block, pitch, period, table_of, u_lo, du, npts, tables,
+    dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple,
+):  # fmt: skip
+    """k_block[g, s] = k_g averaged over the step of width h around step first + s (at
+    t0 + (first + s)·h), for s < times.size and every mesh (``times`` is filled)."""
+    for s in range(times.size):
+        t = t0 + (first + s) * h
+        # A slow speed ripple ε sin(2π f t) advances the gears' angles, and so the mesh
+        # timing, by ε/(2π f)·(1 − cos 2π f t) seconds of nominal running.
+        if ripple[0] != 0.0:
+            t = t + ripple[0] / ripple[1] * (1.0 - math.cos(ripple[1] * t))
+        times[s] = t
+    # planets meshing in phase share one lookup
+    window_stiffness(times, h, same, k_block, pitch, period, table_of, u_lo, du, npts, tables,
+                     dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table)  # fmt: skip
 
-    The supports' stiffness and damping share one sparsity pattern (``s_k``, ``s_c``);
-    each mesh stiffness is averaged over the step around t and stored in ``k_now``.
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def _acceleration(q, z, v, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
+    """out = s_force − operator · [z, v, (k_now − k_ref) ∘ G q] (see :func:`run`).
+
+    The meshes enter as their excess over k_ref, so only the mesh deflections G q are
+    formed per step (six coordinates each); everything constant sits in ``operator``,
+    whose rows are taken four at a time with one accumulator each so that they stream
+    through the vector units while ``work`` is read once per block.
     """
-    for row in range(s_ptr.size - 1):
-        acc = force[row]
-        for p in range(s_ptr[row], s_ptr[row + 1]):
-            col = s_idx[p]
-            acc -= s_k[p] * q[col] + s_c[p] * v[col]
-        out[row] = acc
+    n = q.size
+    for j in range(n):
+        work[j] = z[j]
+        work[n + j] = v[j]
+    for g in range(g_idx.shape[0]):
+        delta = 0.0
+        for p in range(g_idx.shape[1]):
+            delta += g_val[g, p] * q[g_idx[g, p]]
+        work[2 * n + g] = (k_now[g] - k_ref[g]) * delta
+    for i in range(0, out.size, BLOCK):
+        a0 = s_force[i]
+        a1 = s_force[i + 1]
+        a2 = s_force[i + 2]
+        a3 = s_force[i + 3]
+        for j in range(work.size):
+            x = work[j]
+            a0 -= operator[i, j] * x
+            a1 -= operator[i + 1, j] * x
+            a2 -= operator[i + 2, j] * x
+            a3 -= operator[i + 3, j] * x
+        out[i] = a0
+        out[i + 1] = a1
+        out[i + 2] = a2
+        out[i + 3] = a3
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, plan):
+    """Acceleration and mesh stiffness at the initial state, with ``s_force`` and
+    ``operator`` those of :func:`run` for the inverse of M in place of (M + h/2 C + β h² K̂)⁻¹;
+    the filter history is filled as if that state had held before ``t0``."""
     (pitch, period, table_of, u_lo, du, npts, tables,
      dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple) = plan  # fmt: skip
-    # A slow speed ripple ε sin(2π f t) advances the gears' angles, and so the mesh
-    # timing, by ε/(2π f)·(1 − cos 2π f t) seconds of nominal running.
-    if ripple[0] != 0.0:
-        t = t + ripple[0] / ripple[1] * (1.0 - math.cos(ripple[1] * t))
-    for g in range(g_idx.shape[0]):
-        # planets meshing in phase share one lookup (same[g] < g is already done)
-        if same[g] == g:
-            k = window_stiffness(t, h, g, pitch, period, table_of, u_lo, du, npts, tables,
-                                 dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table)  # fmt: skip
-        else:
-            k = k_now[same[g]]
-        k_now[g] = k
-        delta = 0.0
-        rate = 0.0
-        for p in range(g_idx.shape[1]):
-            j = g_idx[g, p]
-            delta += g_val[g, p] * q[j]
-            rate += g_val[g, p] * v[j]
-        f = k * delta + c_mesh[g] * rate
-        for p in range(g_idx.shape[1]):
-            out[g_idx[g, p]] -= f * g_val[g, p]
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def _apply(solve, rhs, out):
-    """out = solve · rhs (dense)."""
-    n = rhs.size
-    for i in range(n):
-        acc = 0.0
-        for j in range(n):
-            acc += solve[i, j] * rhs[j]
-        out[i] = acc
-
-
-@njit(cache=True, nogil=True, fastmath=_FAST)
-def start(t0, h, q, v, a, ring, k_now, force, minv, s_ptr, s_idx, s_k, s_c,
-          g_idx, g_val, c_mesh, plan):  # fmt: skip
-    """Acceleration (``minv`` the dense inverse of M) and mesh stiffness at the initial
-    state; the filter history is filled as if that state had held before ``t0``."""
-    base = np.empty(q.size)
-    _forces(t0, h, q, v, base, force, s_ptr, s_idx, s_k, s_c, g_idx, g_val, c_mesh, k_now, plan)
-    _apply(minv, base, a)
-    for j in range(ring.shape[1]):
-        ring[:, j] = a
+    out = np.empty(s_force.size)
+    k_block = np.empty((k_now.size, 1))
+    _mesh_stiffness(t0, h, 0, np.empty(1), k_block, pitch, period, table_of, u_lo, du,
+                    npts, tables, dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same,
+                    ripple)  # fmt: skip
+    k_now[:] = k_block[:, 0]
+    _acceleration(q, q, v, np.empty(operator.shape[1]), out, g_idx, g_val, k_now, k_ref,
+                  s_force, operator)  # fmt: skip
+    a[:] = out[: q.size]
+    for s in range(ring.shape[0]):
+        ring[s, :] = a
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def run(
-    t0, h, first_step, last_step, substeps, n_out, q, v, a, ring, k_now, force, solve,
-    s_ptr, s_idx, s_k, s_c, g_idx, g_val, c_mesh, plan,
+    t0, h, beta, first_step, last_step, substeps, n_out, q, v, a, ring, k_now,
+    g_idx, g_val, c_mesh, k_ref, s_force, operator, plan,
     fir, rigid, rigid_m, out_q, out_v, out_a, out_mesh_force, limit,
 ):  # fmt: skip
     """Step the state (q, v, a, the filter history ``ring``) from step ``first_step`` to
     ``last_step`` (step s is at t0 + s·h) and fill the output rows that fall in between.
 
-    Sample k is taken at step k·substeps; its filtered acceleration Σ fir[p] a[s − p]
-    at step s = k·substeps + D, D = (len(fir) − 1)/2 the filter's delay. ``rigid``
-    (``rigid_m`` = M·rigid) is a rigid-body mode removed after every step (empty when
-    there is none). Returns −1 when all went well, else the step at which |q| exceeded
-    ``limit`` or became NaN.
+    With S = (M + h/2 C + β h² K̂)⁻¹ and K̂ = K_b + Gᵀ diag(k_ref) G (every mesh at its
+    peak stiffness), the scheme's right-hand side is F − K̂ z − C v½ − Gᵀ[(k − k_ref) ∘ G q̃]
+    with z = q̃ − β h² a, so a⁺ = S F − [S K̂ | S C | S Gᵀ] · [z, v½, (k − k_ref) ∘ G q̃]:
+    ``s_force`` = S F and ``operator`` that matrix, their rows zero-padded to a multiple
+    of BLOCK. Sample k is taken at step k·substeps; its
+    filtered acceleration Σ fir[p] a[s − p] at step s = k·substeps + D, D = (len(fir) −
+    1)/2 the filter's delay. ``rigid`` (``rigid_m`` = M·rigid) is a rigid-body mode
+    removed after every step (empty when there is none). Returns −1 when all went well,
+    else the step at which |q| exceeded ``limit`` or became NaN.
     """
+    (pitch, period, table_of, u_lo, du, npts, tables,
+     dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple) = plan  # fmt: skip
     n = q.size
     n_g = g_idx.shape[0]
     taps = fir.size
     delay = (taps - 1) // 2
     # the filter read backwards in time: fir_rev[p] multiplies a[s - taps + 1 + p]
     fir_rev = fir[::-1].copy()
-    a_new = np.empty(n)
+    a_new = np.empty(s_force.size)
+    work = np.empty(operator.shape[1])
     v_half = np.empty(n)
-    base = np.empty(n)
+    z = np.empty(n)
+    bh2 = beta * h * h
+    times = np.empty(STIFFNESS_BLOCK)
+    k_block = np.empty((n_g, STIFFNESS_BLOCK))
+    block_first = 0
+    block_end = 0
     for step in range(first_step, last_step + 1):
         if step >= delay and (step - delay) % substeps == 0:
             k = (step - delay) // substeps
             if k < n_out:
-                # ring[:, i] holds a at the step ≡ i (mod taps); the oldest is at head
+                # ring[i] holds a at the step ≡ i (mod taps); the oldest is at head
                 head = (step + 1) % taps
-                for j in range(n):
-                    acc = 0.0
-                    row = ring[j]
-                    for p in range(taps - head):
-                        acc += fir_rev[p] * row[head + p]
-                    for p in range(head):
-                        acc += fir_rev[taps - head + p] * row[p]
-                    out_a[k, j] = acc
+                row = out_a[k]
+                row[:] = 0.0
+                for p in range(taps):
+                    w = fir_rev[p]
+                    past = ring[(head + p) % taps]
+                    for j in range(n):
+                        row[j] += w * past[j]
         if step % substeps == 0 and step // substeps < n_out:
             k = step // substeps
             for j in range(n):
@@ -155,17 +191,24 @@ def run(
                 out_mesh_force[k, g] = k_now[g] * delta + c_mesh[g] * rate
         if step == last_step:
             break
-        # one central-difference step; damping at the mid-step velocity (M + h/2 C)
-        t = t0 + (step + 1) * h
+        # one Newmark step: predictor, the implicit part through `solve`, corrector
         for j in range(n):
             q[j] += h * v[j] + 0.5 * h * h * a[j]
             v_half[j] = v[j] + 0.5 * h * a[j]
-        _forces(t, h, q, v_half, base, force, s_ptr, s_idx, s_k, s_c, g_idx, g_val, c_mesh,
-                k_now, plan)  # fmt: skip
-        _apply(solve, base, a_new)
+            z[j] = q[j] - bh2 * a[j]
+        if step + 1 >= block_end:
+            block_first = step + 1
+            block_end = min(block_first + STIFFNESS_BLOCK, last_step + 1)
+            _mesh_stiffness(t0, h, block_first, times[: block_end - block_first], k_block,
+                            pitch, period, table_of, u_lo, du, npts, tables, dmg_ptr,
+                            dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple)  # fmt: skip
+        for g in range(n_g):
+            k_now[g] = k_block[g, step + 1 - block_first]
+        _acceleration(q, z, v_half, work, a_new, g_idx, g_val, k_now, k_ref, s_force, operator)
         big = 0.0
         for j in range(n):
             v[j] = v_half[j] + 0.5 * h * a_new[j]
+            q[j] += bh2 * (a_new[j] - a[j])
             a[j] = a_new[j]
             if abs(q[j]) > big:
                 big = abs(q[j])
@@ -180,7 +223,5 @@ def run(
                 v[j] -= proj_v * rigid[j]
         if not big < limit:  # also catches NaN
             return step + 1
-        slot = (step + 1) % taps
-        for j in range(n):
-            ring[j, slot] = a[j]
+        ring[(step + 1) % taps, :] = a
     return -1
