@@ -25,6 +25,7 @@ but at 10 steps per sample its rotational displacements are 1.5 % off Radau.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -76,13 +77,20 @@ class StepChoice:
 
 
 def rigid_body_mode(model: GearSetModel) -> NDArray[np.float64] | None:
-    """The drive train's rigid-body rotation, M-normalised, or None if it is held.
+    """The drive train's rigid-body rotation, M-normalised, or None if it is held (found
+    once per model).
 
     With one member held and no torsional support on the moving members, the gear set
     can still turn as a whole at the kinematic ratios: that motion strains no mesh or
     bearing. It carries no load (the input and load torques do no net work on it), so
     it is removed from the response rather than given an invented support.
     """
+    if "_rigid_body_mode" not in model.__dict__:
+        model.__dict__["_rigid_body_mode"] = _rigid_body_mode(model)
+    return model.__dict__["_rigid_body_mode"]
+
+
+def _rigid_body_mode(model: GearSetModel) -> NDArray[np.float64] | None:
     gs = model.gearset
     kin = gs.kinematics
     phi = np.zeros(model.n_dof)
@@ -227,12 +235,17 @@ def _choose_step(model: GearSetModel, fs_hz: float, step_s: float | None,
     return StepChoice(1.0 / (fs_hz * substeps), substeps, omega_max / (2 * math.pi), limit, beta)
 
 
+@functools.cache
 def output_filter(substeps: int) -> NDArray[np.float64]:
-    """Linear-phase low-pass FIR at the internal rate, cut-off 0.42 of the output rate."""
+    """Linear-phase low-pass FIR at the internal rate, cut-off 0.42 of the output rate
+    (designed once per ``substeps``; read-only)."""
     if substeps == 1:
-        return np.ones(1)
-    taps = 16 * substeps + 1
-    return scipy.signal.firwin(taps, FILTER_CUTOFF * 2.0 / substeps, window=("kaiser", 8.0))
+        fir = np.ones(1)
+    else:
+        taps = 16 * substeps + 1
+        fir = scipy.signal.firwin(taps, FILTER_CUTOFF * 2.0 / substeps, window=("kaiser", 8.0))
+    fir.flags.writeable = False
+    return fir
 
 
 def _shared_lookups(model: GearSetModel) -> NDArray[np.int64]:
@@ -382,8 +395,9 @@ def simulate(
     n_out = n_settle + n_record
     t0 = origin - n_settle / fs_hz
     rigid = rigid_body_mode(model)
+    q_static = static_state(model, t0, rigid)
     if initial_state is None:
-        q0, v0 = static_state(model, t0, rigid), np.zeros(model.n_dof)
+        q0, v0 = q_static, np.zeros(model.n_dof)
     else:
         q0, v0 = (np.array(x, dtype=float) for x in initial_state)
         if q0.shape != (model.n_dof,) or v0.shape != (model.n_dof,):
@@ -392,8 +406,10 @@ def simulate(
     if method in COMPILED_METHODS:
         choice = choose_step(model, fs_hz, step_s, method)
         fir = output_filter(choice.substeps) if anti_alias else np.ones(1)
+        # a response 1e4 times the static deflection has diverged
+        limit = 1e4 * max(np.abs(q0).max(), np.abs(q_static).max(), 1e-9)
         out = _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz,
-                            fir, *ripple)  # fmt: skip
+                            fir, limit, *ripple)  # fmt: skip
         info = {"method": SCHEME_NAMES[method], "step_s": choice.step_s,
                 "substeps": choice.substeps,
                 "highest_frequency_hz": choice.highest_frequency_hz}  # fmt: skip
@@ -478,7 +494,7 @@ def _operators(model: GearSetModel, arrays: _KernelArrays, h: float | None,
 
 
 def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz, fir,
-                  ripple_amplitude=0.0, ripple_hz=1.0):  # fmt: skip
+                  limit, ripple_amplitude=0.0, ripple_hz=1.0):  # fmt: skip
     from epicycle.dynamics.kernel import run, start
 
     n = model.n_dof
@@ -491,7 +507,9 @@ def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs
         rigid_vec, rigid_m = rigid, arrays.m_diag * rigid
     q, v = q0.copy(), v0.copy()
     a = np.empty(n)
-    ring = np.empty((fir.size, n))
+    operators = _operators(model, arrays, choice.step_s, choice.beta)
+    # the filter history, rows padded like the operators'
+    ring = np.empty((fir.size, operators[0].size))
     k_now = np.empty(arrays.g_idx.shape[0])
     meshes = (arrays.g_idx, arrays.g_val)
     start(t0, choice.step_s, q, v, a, ring, k_now, *meshes, arrays.k_ref,
@@ -501,14 +519,13 @@ def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs
     out_f = np.empty((n_out, arrays.g_idx.shape[0]))
     delay = (fir.size - 1) // 2
     total = (n_out - 1) * choice.substeps + delay
-    limit = 1e4 * max(np.abs(q0).max(), np.abs(static_state(model, t0, rigid)).max(), 1e-9)
     chunk = max(1, round(chunk_s * fs_hz) * choice.substeps)
     first = 0
     while first < total:
         last = min(total, first + chunk)
         status = run(t0, choice.step_s, choice.beta, first, last, choice.substeps, n_out, q, v,
                      a, ring, k_now, *meshes, model.mesh_damping, arrays.k_ref,
-                     *_operators(model, arrays, choice.step_s, choice.beta), plan, fir,
+                     *operators, plan, fir,
                      rigid_vec, rigid_m, out_q, out_v, out_a, out_f, limit)  # fmt: skip
         if status >= 0:
             raise SimulationError(

@@ -51,7 +51,7 @@ _FAST = {"reassoc", "contract", "nsz", "arcp"}
 #: Rows of the dense solve handled together; its matrix is padded to a multiple of this.
 BLOCK = 4
 #: Steps whose mesh stiffnesses are looked up together (it depends on time only).
-STIFFNESS_BLOCK = 16
+STIFFNESS_BLOCK = 64
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -74,8 +74,9 @@ def _mesh_stiffness(
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def _acceleration(q, z, v, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
-    """out = s_force − operator · [z, v, (k_now − k_ref) ∘ G q] (see :func:`run`).
+def _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
+    """out = s_force − operator · work, work = [z, v, (k_now − k_ref) ∘ G q] (see
+    :func:`run`; z and v are in place, the last part is formed here).
 
     The meshes enter as their excess over k_ref, so only the mesh deflections G q are
     formed per step (six coordinates each); everything constant sits in ``operator``,
@@ -83,9 +84,6 @@ def _acceleration(q, z, v, work, out, g_idx, g_val, k_now, k_ref, s_force, opera
     through the vector units while ``work`` is read once per block.
     """
     n = q.size
-    for j in range(n):
-        work[j] = z[j]
-        work[n + j] = v[j]
     for g in range(g_idx.shape[0]):
         delta = 0.0
         for p in range(g_idx.shape[1]):
@@ -121,11 +119,13 @@ def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, p
                     npts, tables, dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same,
                     ripple)  # fmt: skip
     k_now[:] = k_block[:, 0]
-    _acceleration(q, q, v, np.empty(operator.shape[1]), out, g_idx, g_val, k_now, k_ref,
-                  s_force, operator)  # fmt: skip
+    work = np.empty(operator.shape[1])
+    work[: q.size] = q
+    work[q.size : 2 * q.size] = v
+    _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator)
     a[:] = out[: q.size]
     for s in range(ring.shape[0]):
-        ring[s, :] = a
+        ring[s, :] = out
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -136,16 +136,18 @@ def run(
 ):  # fmt: skip
     """Step the state (q, v, a, the filter history ``ring``) from step ``first_step`` to
     ``last_step`` (step s is at t0 + s·h) and fill the output rows that fall in between.
+    ``last_step`` is a multiple of ``substeps`` or the run's last step.
 
     With S = (M + h/2 C + β h² K̂)⁻¹ and K̂ = K_b + Gᵀ diag(k_ref) G (every mesh at its
     peak stiffness), the scheme's right-hand side is F − K̂ z − C v½ − Gᵀ[(k − k_ref) ∘ G q̃]
     with z = q̃ − β h² a, so a⁺ = S F − [S K̂ | S C | S Gᵀ] · [z, v½, (k − k_ref) ∘ G q̃]:
     ``s_force`` = S F and ``operator`` that matrix, their rows zero-padded to a multiple
-    of BLOCK. Sample k is taken at step k·substeps; its
+    of BLOCK; ``ring`` has rows of that length. Sample k is taken at step k·substeps; its
     filtered acceleration Σ fir[p] a[s − p] at step s = k·substeps + D, D = (len(fir) −
-    1)/2 the filter's delay. ``rigid`` (``rigid_m`` = M·rigid) is a rigid-body mode
-    removed after every step (empty when there is none). Returns −1 when all went well,
-    else the step at which |q| exceeded ``limit`` or became NaN.
+    1)/2 the filter's delay. ``rigid`` (``rigid_m`` = M·rigid) is a rigid-body mode removed
+    at every output step (empty when there is none): it has no force, so only round-off
+    puts it there. Returns −1 when all went well, else the output step at which |q|
+    exceeded ``limit`` or became NaN.
     """
     (pitch, period, table_of, u_lo, du, npts, tables,
      dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple) = plan  # fmt: skip
@@ -155,28 +157,43 @@ def run(
     delay = (taps - 1) // 2
     # the filter read backwards in time: fir_rev[p] multiplies a[s - taps + 1 + p]
     fir_rev = fir[::-1].copy()
-    a_new = np.empty(s_force.size)
+    a_new = np.zeros(s_force.size)
+    filtered = np.empty(s_force.size)
+    # [z, v½, mesh excess]: the predictor writes z = q̃ − β h² a and v½ in place
     work = np.empty(operator.shape[1])
-    v_half = np.empty(n)
-    z = np.empty(n)
     bh2 = beta * h * h
     times = np.empty(STIFFNESS_BLOCK)
     k_block = np.empty((n_g, STIFFNESS_BLOCK))
     block_first = 0
     block_end = 0
     for step in range(first_step, last_step + 1):
-        if step >= delay and (step - delay) % substeps == 0:
-            k = (step - delay) // substeps
-            if k < n_out:
-                # ring[i] holds a at the step ≡ i (mod taps); the oldest is at head
-                head = (step + 1) % taps
-                row = out_a[k]
-                row[:] = 0.0
-                for p in range(taps):
-                    w = fir_rev[p]
-                    past = ring[(head + p) % taps]
-                    for j in range(n):
-                        row[j] += w * past[j]
+        if step >= delay and (step - delay) % substeps == 0 and (step - delay) // substeps < n_out:
+            # ring[i] holds a at the step ≡ i (mod taps); the oldest is at head. Its rows
+            # are padded like a_new, so that the sum runs in whole vectors.
+            head = (step + 1) % taps
+            filtered[:] = 0.0
+            for p in range(taps):
+                w = fir_rev[p]
+                past = (head + p) % taps
+                for j in range(filtered.size):
+                    filtered[j] += w * ring[past, j]
+            out_a[(step - delay) // substeps] = filtered[:n]
+        if step % substeps == 0:
+            if rigid.size:
+                proj_q = 0.0
+                proj_v = 0.0
+                for j in range(n):
+                    proj_q += rigid_m[j] * q[j]
+                    proj_v += rigid_m[j] * v[j]
+                for j in range(n):
+                    q[j] -= proj_q * rigid[j]
+                    v[j] -= proj_v * rigid[j]
+            big = 0.0
+            for j in range(n):
+                if not abs(q[j]) <= big:  # a NaN is kept
+                    big = abs(q[j])
+            if not big < limit:  # also catches NaN
+                return step
         if step % substeps == 0 and step // substeps < n_out:
             k = step // substeps
             for j in range(n):
@@ -194,8 +211,8 @@ def run(
         # one Newmark step: predictor, the implicit part through `solve`, corrector
         for j in range(n):
             q[j] += h * v[j] + 0.5 * h * h * a[j]
-            v_half[j] = v[j] + 0.5 * h * a[j]
-            z[j] = q[j] - bh2 * a[j]
+            work[j] = q[j] - bh2 * a[j]
+            work[n + j] = v[j] + 0.5 * h * a[j]
         if step + 1 >= block_end:
             block_first = step + 1
             block_end = min(block_first + STIFFNESS_BLOCK, last_step + 1)
@@ -204,24 +221,10 @@ def run(
                             dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple)  # fmt: skip
         for g in range(n_g):
             k_now[g] = k_block[g, step + 1 - block_first]
-        _acceleration(q, z, v_half, work, a_new, g_idx, g_val, k_now, k_ref, s_force, operator)
-        big = 0.0
+        _acceleration(q, work, a_new, g_idx, g_val, k_now, k_ref, s_force, operator)
         for j in range(n):
-            v[j] = v_half[j] + 0.5 * h * a_new[j]
+            v[j] = work[n + j] + 0.5 * h * a_new[j]
             q[j] += bh2 * (a_new[j] - a[j])
             a[j] = a_new[j]
-            if abs(q[j]) > big:
-                big = abs(q[j])
-        if rigid.size:
-            proj_q = 0.0
-            proj_v = 0.0
-            for j in range(n):
-                proj_q += rigid_m[j] * q[j]
-                proj_v += rigid_m[j] * v[j]
-            for j in range(n):
-                q[j] -= proj_q * rigid[j]
-                v[j] -= proj_v * rigid[j]
-        if not big < limit:  # also catches NaN
-            return step + 1
-        ring[(step + 1) % taps, :] = a
+        ring[(step + 1) % taps, :] = a_new
     return -1
