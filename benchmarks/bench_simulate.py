@@ -1,10 +1,13 @@
 """Benchmark: simulating li2017 with a missing tooth on p1_1 (700 r/min, 200 N·m, 5120 Hz).
 
-(a) A 0.1 s window with the default explicit integrator and with solve_ivp(BDF, analytic
-    Jacobian): wall times, their ratio, and each one's RMS difference of the default
-    channel (ring rotational acceleration) against a converged reference (the explicit
-    scheme at an eighth of its step, itself converged to 1e-4).
+(a) A 0.1 s window with the default integrator (Fox–Goodwin), the previous default
+    (central differences, ``method="explicit"``) and solve_ivp(BDF, analytic Jacobian):
+    wall times, the ratio of BDF's to each, and each one's RMS difference of the default
+    channel (ring rotational acceleration) against a converged reference (central
+    differences at an eighth of their step, itself converged to 1e-4).
 (b) A 10 s record with the default integrator: the real-time factor on one core.
+
+Wall times are the best of a few repeats (BDF: of two), as the machine may be shared.
 
     python benchmarks/bench_simulate.py            # both
     python benchmarks/bench_simulate.py --quick    # (b) on 2 s
@@ -23,16 +26,27 @@ import numpy as np
 
 import epicycle
 from epicycle.dynamics.assembly import GearSetModel
-from epicycle.dynamics.integrate import simulate
+from epicycle.dynamics.integrate import choose_step, simulate
 from epicycle.faults import parse_fault
 
 from machine import describe
 
 CHANNEL = "rot_acc:r"
+SCHEMES = ("fox-goodwin", "explicit")
 
 
 def rms_rel(reference, other):
     return float(np.sqrt(np.mean((reference - other) ** 2)) / np.sqrt(np.mean(reference**2)))
+
+
+def best_of(repeats, run):
+    """The shortest wall time of ``repeats`` calls of ``run`` and the last result."""
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = run()
+        best = min(best, time.perf_counter() - start)
+    return best, result
 
 
 def main() -> None:
@@ -40,33 +54,37 @@ def main() -> None:
     gs = epicycle.load_preset("li2017")
     fault = parse_fault("missing_tooth:p1_1", gs)
     model = GearSetModel(gs, [fault])
-    simulate(gs, 0.01, model=model)  # compile and warm the caches
+    for method in SCHEMES:
+        simulate(gs, 0.01, model=model, method=method)  # compile and warm the caches
     print(describe())
 
     if not quick:
         window, settle = 0.1, 0.02
-        start = time.perf_counter()
-        ours = simulate(gs, window, model=model, settle_s=settle)
-        t_ours = time.perf_counter() - start
-        reference = simulate(gs, window, model=model, settle_s=settle,
-                             step_s=ours.solver["step_s"] / 8)  # fmt: skip
-        start = time.perf_counter()
-        bdf = simulate(gs, window, model=model, settle_s=settle, method="BDF", rtol=1e-6)
-        t_bdf = time.perf_counter() - start
-        ref = reference.channel(CHANNEL)
+        fine = choose_step(model, 5120.0, method="explicit").step_s / 8
+        reference = simulate(gs, window, model=model, settle_s=settle, method="explicit",
+                             step_s=fine).channel(CHANNEL)  # fmt: skip
+        rows = []
+        for method in SCHEMES:
+            seconds, result = best_of(7, lambda m=method: simulate(
+                gs, window, model=model, settle_s=settle, method=m))  # fmt: skip
+            rows.append((method, seconds, result))
+        seconds, result = best_of(2, lambda: simulate(
+            gs, window, model=model, settle_s=settle, method="BDF", rtol=1e-6))  # fmt: skip
+        t_bdf = seconds
+        rows.append(("BDF", seconds, result))
         print(f"(a) {window} s window after {settle} s settling, channel {CHANNEL}")
-        for label, seconds, result in (("explicit", t_ours, ours), ("BDF", t_bdf, bdf)):
-            error = rms_rel(ref, result.channel(CHANNEL))
-            print(f"    {label:9s}: {seconds:8.3f} s   RMS difference {error:.2%}")
-        print(f"    ratio    : {t_bdf / t_ours:8.0f}x")
+        for label, seconds, result in rows:
+            error = rms_rel(reference, result.channel(CHANNEL))
+            ratio = f"   BDF / this {t_bdf / seconds:6.0f}x" if label != "BDF" else ""
+            print(f"    {label:12s}: {seconds:8.4f} s   RMS difference {error:.2%}{ratio}")
 
     duration = 2.0 if quick else 10.0
-    start = time.perf_counter()
-    record = simulate(gs, duration, model=model)
-    wall = time.perf_counter() - start
+    wall, record = best_of(2, lambda: simulate(gs, duration, model=model))
+    steps = round((duration + 0.05) * 5120) * record.solver["substeps"]
     print(
-        f"(b) {duration:g} s record: {wall:.2f} s wall, {duration / wall:.2f}x real time "
-        f"(step {record.solver['step_s'] * 1e6:.2f} us, {record.solver['substeps']} per sample)"
+        f"(b) {duration:g} s record: {wall:.2f} s wall, {duration / wall:.2f}x real time, "
+        f"{wall / steps * 1e6:.2f} us per step (step {record.solver['step_s'] * 1e6:.2f} us, "
+        f"{record.solver['substeps']} per sample)"
     )
 
 
