@@ -1,4 +1,5 @@
-"""The default explicit integrator against eigenfrequencies, itself and solve_ivp."""
+"""The default integrator against eigenfrequencies, itself, central differences and
+solve_ivp."""
 
 from __future__ import annotations
 
@@ -55,6 +56,17 @@ def test_halving_the_step_changes_the_acceleration_by_under_half_a_percent(li201
     fine = simulate(li2017, 0.05, model=model, settle_s=0.02, step_s=coarse.solver["step_s"] / 2)
     for channel in ("rot_acc:r", "rot_acc:c", "rot_acc:s1"):
         assert _rms_rel(fine.channel(channel), coarse.channel(channel)) < 0.005
+
+
+def test_central_differences_stay_selectable_and_agree_with_the_default(li2017, model):
+    # The previous default (β = 0, a shorter step) and Fox–Goodwin (β = 1/12) approximate
+    # the same motion; their filtered accelerations differ by less than halving the step
+    # is allowed to change them.
+    default = simulate(li2017, 0.05, model=model, settle_s=0.02)
+    central = simulate(li2017, 0.05, model=model, settle_s=0.02, method="explicit")
+    assert central.solver["step_s"] < default.solver["step_s"]
+    for channel in ("rot_acc:r", "rot_acc:c", "rot_acc:s1"):
+        assert _rms_rel(central.channel(channel), default.channel(channel)) < 0.005
 
 
 def test_rotations_agree_with_solve_ivp_radau(li2017, model):
