@@ -49,7 +49,7 @@ __all__ = ["BLOCK", "STIFFNESS_BLOCK", "run", "start"]
 _FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 #: Rows of the dense solve handled together; its matrix is padded to a multiple of this.
-BLOCK = 4
+BLOCK = 8
 #: Steps whose mesh stiffnesses are looked up together (it depends on time only).
 STIFFNESS_BLOCK = 64
 
@@ -80,7 +80,7 @@ def _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
 
     The meshes enter as their excess over k_ref, so only the mesh deflections G q are
     formed per step (six coordinates each); everything constant sits in ``operator``,
-    whose rows are taken four at a time with one accumulator each so that they stream
+    whose rows are taken eight at a time with one accumulator each so that they stream
     through the vector units while ``work`` is read once per block.
     """
     n = q.size
@@ -94,16 +94,28 @@ def _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
         a1 = s_force[i + 1]
         a2 = s_force[i + 2]
         a3 = s_force[i + 3]
+        a4 = s_force[i + 4]
+        a5 = s_force[i + 5]
+        a6 = s_force[i + 6]
+        a7 = s_force[i + 7]
         for j in range(work.size):
             x = work[j]
             a0 -= operator[i, j] * x
             a1 -= operator[i + 1, j] * x
             a2 -= operator[i + 2, j] * x
             a3 -= operator[i + 3, j] * x
+            a4 -= operator[i + 4, j] * x
+            a5 -= operator[i + 5, j] * x
+            a6 -= operator[i + 6, j] * x
+            a7 -= operator[i + 7, j] * x
         out[i] = a0
         out[i + 1] = a1
         out[i + 2] = a2
         out[i + 3] = a3
+        out[i + 4] = a4
+        out[i + 5] = a5
+        out[i + 6] = a6
+        out[i + 7] = a7
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
