@@ -20,9 +20,10 @@ scheme, whose period error is of fourth order and whose undamped stability limit
 
 Taking the damping implicitly keeps the stability limit of the undamped scheme however
 heavily the bearings are damped (li2017's 1e5 N·s/m bearings are overdamped; an explicit
-damping force would need a step ten times smaller). A step costs sparse products with the
-support stiffness and damping, a pass over the meshes (six coordinates each), one table
-lookup per distinct mesh stiffness and one dense product with the inverted matrix.
+damping force would need a step ten times smaller). A step costs the fifteen mesh
+deflections (six coordinates each), one dense product of the inverted matrix folded with
+K̂, C and the mesh gradients (see :func:`run`), and its share of the table lookups, which
+depend on time only and are done for :data:`STIFFNESS_BLOCK` steps at a time.
 
 Outputs are taken every ``substeps`` steps. Accelerations pass a linear-phase FIR
 low-pass filter before they are sampled, as in a data-acquisition system, so that the
