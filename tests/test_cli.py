@@ -202,7 +202,7 @@ def test_simulate_without_states_writes_only_the_channels(tmp_path):
         (["--channel", "housing_acc:top"], "must be a number of degrees, got 'top'"),
         (["--fs", "200"], "must exceed twice it"),
         (["--fault", "missing_tooth:p9_1"], "no gear 'p9_1'"),
-        (["--method", "Euler"], "method must be 'explicit'"),
+        (["--method", "Euler"], "method must be 'fox-goodwin', 'explicit'"),
         (["--out", "x.txt"], "use one of .h5, .hdf5, .csv"),
     ],
 )

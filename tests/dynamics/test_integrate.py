@@ -1,4 +1,5 @@
-"""The default explicit integrator against eigenfrequencies, itself and solve_ivp."""
+"""The default integrator against eigenfrequencies, itself, central differences and
+solve_ivp."""
 
 from __future__ import annotations
 
@@ -57,6 +58,17 @@ def test_halving_the_step_changes_the_acceleration_by_under_half_a_percent(li201
         assert _rms_rel(fine.channel(channel), coarse.channel(channel)) < 0.005
 
 
+def test_central_differences_stay_selectable_and_agree_with_the_default(li2017, model):
+    # The previous default (β = 0, a shorter step) and Fox–Goodwin (β = 1/12) approximate
+    # the same motion; their filtered accelerations differ by less than halving the step
+    # is allowed to change them.
+    default = simulate(li2017, 0.05, model=model, settle_s=0.02)
+    central = simulate(li2017, 0.05, model=model, settle_s=0.02, method="explicit")
+    assert central.solver["step_s"] < default.solver["step_s"]
+    for channel in ("rot_acc:r", "rot_acc:c", "rot_acc:s1"):
+        assert _rms_rel(central.channel(channel), default.channel(channel)) < 0.005
+
+
 def test_rotations_agree_with_solve_ivp_radau(li2017, model):
     # Same model, tight tolerance (rtol 1e-8), 10 ms after a 5 ms settling time. The
     # rotational displacements agree to 1 %; the ring's rotational acceleration, the
@@ -93,7 +105,7 @@ def test_an_unstable_step_is_refused(li2017, model):
     [
         ({"duration_s": -1.0}, "duration_s must be a positive number"),
         ({"fs_hz": 300.0}, "must exceed twice it"),
-        ({"method": "Euler"}, "method must be 'explicit' or one of BDF, Radau, LSODA"),
+        ({"method": "Euler"}, "method must be 'fox-goodwin', 'explicit' or one of BDF, Radau"),
         ({"settle_s": -0.1}, "settle_s must be 0 or more"),
         ({"time_origin": "fault"}, "needs at least one fault"),
     ],
