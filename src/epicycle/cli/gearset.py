@@ -1,0 +1,215 @@
+"""``epicycle info``, ``presets``, ``export-preset`` and ``faults``: the gear set itself."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from epicycle.cli.common import (
+    GearsetOption,
+    LoadOption,
+    PresetOption,
+    SpeedOption,
+    app,
+    fail,
+    resolve_gearset,
+)
+from epicycle.gearset import (
+    GearSetError,
+    list_presets,
+    load_preset,
+    preset_text,
+)
+from epicycle.summary import gearset_summary
+
+
+def _deg(rad: float) -> str:
+    return f"{math.degrees(rad):.3f}"
+
+
+def _tables(summary: dict[str, Any]) -> list[Table]:
+    op = summary["operating"]
+    head = Table(title=f"Gear set {summary['gearset']['name']}", show_header=False)
+    head.add_row("source", str(summary["gearset"]["source"]))
+    if summary["gearset"]["reference"]:
+        head.add_row("reference", summary["gearset"]["reference"])
+    head.add_row("fixed", ", ".join(op["fixed"]))
+    head.add_row(
+        "input",
+        f"{op['input']} at {op['input_speed_rpm']:.6g} r/min ({op['input_speed_hz']:.6g} Hz)",
+    )
+    head.add_row("output", f"{op['output']}, load {op['load_torque_nm']:.6g} N·m")
+    head.add_row("ratio", f"{op['ratio']:.4f}")
+
+    members = Table(title="Members")
+    for col in (
+        "member",
+        "kind",
+        "speed (Hz)",
+        "speed (r/min)",
+        "rel. carrier (Hz)",
+        "torque (N·m)",
+    ):
+        members.add_column(col, justify="left" if col in ("member", "kind") else "right")
+    for name, m in summary["members"].items():
+        members.add_row(
+            name,
+            m["kind"],
+            f"{m['speed_hz']:.4f}",
+            f"{m['speed_rpm']:.2f}",
+            f"{m['speed_rel_carrier_hz']:.4f}",
+            f"{m['torque_nm']:.2f}",
+        )
+
+    stages = Table(title="Stages")
+    for col in (
+        "stage",
+        "kind",
+        "planets",
+        "mesh freq. (Hz)",
+        "mesh period (s)",
+        "Willis ratio",
+        "carrier-frame drive",
+    ):
+        stages.add_column(col, justify="left" if col in ("stage", "kind") else "right")
+    for sid, s in summary["stages"].items():
+        stages.add_row(
+            sid,
+            s["kind"],
+            f"{s['planet_count']} × {'+'.join(s['planet_groups'])}",
+            f"{s['mesh_frequency_hz']:.3f}",
+            f"{s['mesh_period_s']:.5f}",
+            f"{s['willis_ratio']:.4f}",
+            "sun → ring" if s["sun_drives_in_carrier_frame"] else "ring → sun",
+        )
+
+    meshes = Table(title="Meshes")
+    for col in ("mesh", "stage", "kind", "centre dist. (mm)", "α_w (°)", "contact ratio"):
+        meshes.add_column(col, justify="left" if col in ("mesh", "kind") else "right")
+    for name, m in summary["meshes"].items():
+        meshes.add_row(
+            name,
+            m["stage"],
+            m["kind"],
+            f"{m['center_distance_m'] * 1e3:.3f}",
+            _deg(m["operating_pressure_angle_rad"]),
+            f"{m['contact_ratio']:.3f}",
+        )
+
+    faults = Table(title="Fault characteristic frequencies")
+    faults.add_column("gear")
+    faults.add_column("frequency (Hz)", justify="right")
+    for name, f in summary["fault_frequencies_hz"].items():
+        faults.add_row(name, f"{f:.4f}")
+
+    timing = Table(title="Damaged planet tooth: meshes, interval and period")
+    for col in (
+        "planet",
+        "first → second mesh",
+        "interval (s)",
+        "period (s)",
+        "contact (mesh periods)",
+    ):
+        timing.add_column(
+            col, justify="left" if col in ("planet", "first → second mesh") else "right"
+        )
+    for name, t in summary["planet_fault_timing"].items():
+        timing.add_row(
+            name,
+            " → ".join(t["meshes"]),
+            f"{t['interval_s']:.4f}",
+            f"{t['period_s']:.4f}",
+            " / ".join(f"{c:.2f}" for c in t["contact_mesh_periods"]),
+        )
+    out = [head, members, stages, meshes, faults, timing]
+
+    for sid, s in summary["stages"].items():
+        tri = s.get("meshed_planet_triangle")
+        if tri:
+            t = Table(title=f"Stage {sid}: meshed-planet triangle", show_header=False)
+            t.add_row("angle at carrier centre (°)", _deg(tri["angle_at_centre_rad"]))
+            t.add_row("angle at sun-side planet (°)", _deg(tri["angle_at_sun_planet_rad"]))
+            t.add_row("angle at ring-side planet (°)", _deg(tri["angle_at_ring_planet_rad"]))
+            t.add_row("planet–planet centre line (°)", _deg(tri["planet_planet_line_rad"]))
+            out.append(t)
+    return out
+
+
+@app.command()
+def info(
+    gearset: GearsetOption = None,
+    preset: PresetOption = None,
+    speed: SpeedOption = None,
+    load: LoadOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object (SI).")] = False,
+) -> None:
+    """Geometry, speeds, mesh and fault frequencies, and damaged-planet-tooth timing."""
+    gs = resolve_gearset(gearset, preset, speed, load)
+    summary = gearset_summary(gs)
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2))
+        return
+    console = Console()
+    for table in _tables(summary):
+        console.print(table)
+
+
+@app.command()
+def presets() -> None:
+    """List the built-in gear sets."""
+    for name in list_presets():
+        gs = load_preset(name)
+        typer.echo(f"{name}\t{gs.spec.description}")
+
+
+@app.command("export-preset")
+def export_preset(
+    name: Annotated[str, typer.Argument(help="Preset name.")],
+    out: Annotated[Path, typer.Argument(help="TOML file to write.", dir_okay=False)],
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
+) -> None:
+    """Write a preset's TOML description to a file, as a start for your own gear set."""
+    try:
+        text = preset_text(name)
+    except GearSetError as exc:
+        raise fail(str(exc)) from None
+    if out.exists() and not force:
+        raise fail(f"{out} exists; pass --force to overwrite it")
+    out.write_text(text, encoding="utf-8")
+    typer.echo(f"wrote {out}")
+
+
+@app.command()
+def faults(
+    gearset: GearsetOption = None,
+    preset: PresetOption = None,
+) -> None:
+    """How to write a tooth fault for --fault, and the gears it can sit on."""
+    from epicycle.faults import COMMON_OPTIONS, FAULT_KINDS
+
+    gs = resolve_gearset(gearset, preset)
+    table = Table(title="--fault KIND:GEAR[:key=value]...")
+    table.add_column("kind")
+    table.add_column("options (value with unit, e.g. depth=2mm, angle=45deg)")
+    for kind, params in FAULT_KINDS.items():
+        options = [
+            f"{k}=… ({meaning}{'' if required else ', optional'})"
+            for k, (_, required, meaning) in params.items()
+        ]
+        options += [f"{k}=… ({meaning})" for k, meaning in COMMON_OPTIONS.items()]
+        table.add_row(kind, "\n".join(options))
+    console = Console()
+    console.print(table)
+    gears = [s.sun for s in gs.stages.values()] + sorted({s.ring for s in gs.stages.values()})
+    gears += [n for g in gs.planet_groups.values() for n in g.planet_names]
+    console.print(f"gears of {gs.name}: {', '.join(gears)}")
+    console.print(
+        "examples: missing_tooth:p1_1   crack:p2s_1:depth=2mm:flank=s2-p2s   "
+        "pitting:s1:tooth=4:radius=52mm:extent=2mm:width=5mm:depth=0.2mm"
+    )

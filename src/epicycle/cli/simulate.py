@@ -1,0 +1,167 @@
+"""``epicycle simulate`` and ``epicycle modes``: the dynamic model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from epicycle.cli.common import (
+    GearsetOption,
+    LoadOption,
+    PresetOption,
+    SpeedOption,
+    app,
+    fail,
+    parse_faults,
+    resolve_gearset,
+)
+
+
+@app.command()
+def simulate(
+    gearset: GearsetOption = None,
+    preset: PresetOption = None,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option("--fault", "-f", help="Tooth fault (repeatable; see 'epicycle faults')."),
+    ] = None,
+    speed: SpeedOption = None,
+    load: LoadOption = None,
+    duration: Annotated[float, typer.Option(help="Length of the record (s).")] = 1.0,
+    fs: Annotated[float, typer.Option("--fs", help="Sampling frequency (Hz).")] = 5120.0,
+    channel: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--channel",
+            "-c",
+            help="Sensor channel(s) to write (default rot_acc:r): rot_acc:<member>, "
+            "acc|vel|disp:<body>.<x|y|theta>, mesh_force:<mesh>, bearing_force:<member>.<x|y>, "
+            "housing_acc[:<angle_deg>[:pass]].",
+        ),
+    ] = None,
+    settle: Annotated[
+        float, typer.Option(help="Settling time dropped before the record (s).")
+    ] = 0.05,
+    method: Annotated[
+        str,
+        typer.Option(
+            help="'fox-goodwin' (default), 'explicit' (central differences) or a "
+            "solve_ivp method: BDF, Radau, LSODA."
+        ),
+    ] = "fox-goodwin",
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Write .h5 or .csv.", dir_okay=False)
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Write a waveform/spectrum .png.", dir_okay=False)
+    ] = None,
+    snr: Annotated[
+        float | None, typer.Option("--snr", help="Measurement noise: SNR in dB (default none).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the measurement noise.")] = 0,
+    speed_ripple: Annotated[
+        tuple[float, float] | None,
+        typer.Option(
+            help="Slow speed fluctuation: relative amplitude and frequency (Hz), "
+            "e.g. --speed-ripple 0.01 1."
+        ),
+    ] = None,
+    states: Annotated[
+        bool,
+        typer.Option(help="HDF5: also write every DOF's signals and the mesh forces."),
+    ] = True,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite existing files.")] = False,
+) -> None:
+    """Simulate the vibration of the gear set (healthy or with tooth faults)."""
+    from rich.progress import Progress
+
+    from epicycle.dynamics.integrate import SimulationError
+    from epicycle.dynamics.integrate import simulate as run_simulation
+    from epicycle.dynamics.output import SUFFIXES
+    from epicycle.dynamics.sensors import DEFAULT_CHANNEL
+
+    gs = resolve_gearset(gearset, preset, speed, load)
+    faults = parse_faults(gs, fault)
+    for target, suffixes in ((out, SUFFIXES), (plot, (".png",))):
+        if target is None:
+            continue
+        if target.suffix.lower() not in suffixes:
+            raise fail(f"{target.name}: use one of {', '.join(suffixes)}")
+        if target.exists() and not force:
+            raise fail(f"{target} exists; pass --force to overwrite it")
+    channels = channel or [DEFAULT_CHANNEL]
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.sensors import check_channels
+
+    model = GearSetModel(gs, faults)
+    try:
+        check_channels(channels, gs, model.dof_labels, model.mesh_names)
+    except KeyError as exc:
+        raise fail(str(exc.args[0])) from None
+    try:
+        with Progress(transient=True) as bar:
+            task = bar.add_task("simulating", total=1.0)
+            response = run_simulation(
+                gs, duration, fs_hz=fs, faults=faults, settle_s=settle, method=method,
+                noise_snr_db=snr, seed=seed, model=model, speed_ripple=speed_ripple,
+                progress=lambda done: bar.update(task, completed=done),
+            )  # fmt: skip
+    except (SimulationError, ValueError) as exc:
+        raise fail(str(exc)) from None
+    if out is not None:
+        response.save(out, channels, states=states)
+        typer.echo(f"wrote {out}")
+    if plot is not None:
+        response.plot(channels[0], path=plot)
+        typer.echo(f"wrote {plot}")
+    info = response.solver
+    table = Table(title=f"{gs.name}: {duration:g} s at {fs:g} Hz", show_header=False)
+    table.add_row("faults", ", ".join(f.spec for f in faults) or "none")
+    table.add_row("solver", str(info["method"]))
+    if "step_s" in info:
+        table.add_row(
+            "step",
+            f"{info['step_s'] * 1e6:.2f} µs ({info['substeps']} per sample), "
+            f"highest mode {info['highest_frequency_hz']:.0f} Hz",
+        )
+    table.add_row(
+        "wall time",
+        f"{info['wall_time_s']:.2f} s ({duration / info['wall_time_s']:.1f}× real time)",
+    )
+    for name in channels:
+        x = response.channel(name)
+        table.add_row(name, f"RMS {np.sqrt(np.mean(x**2)):.4g}, peak {np.abs(x).max():.4g}")
+    Console().print(table)
+
+
+@app.command()
+def modes(
+    gearset: GearsetOption = None,
+    preset: PresetOption = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Write the table as .csv.", dir_okay=False)
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite --out.")] = False,
+) -> None:
+    """Natural frequencies and mode types of the mean-stiffness model."""
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.modal import modes as modal_analysis
+
+    gs = resolve_gearset(gearset, preset)
+    if out is not None and out.exists() and not force:
+        raise fail(f"{out} exists; pass --force to overwrite it")
+    result = modal_analysis(GearSetModel(gs, mesh_stiffness="mean"))
+    table = Table(title=f"Modes of {gs.name} (mean mesh stiffness)")
+    for col in ("mode", "frequency (Hz)", "type"):
+        table.add_column(col, justify="right" if col != "type" else "left")
+    for number, frequency, kind in result.table():
+        table.add_row(str(number), f"{frequency:.1f}", kind)
+    Console().print(table)
+    if out is not None:
+        result.save(out)
+        typer.echo(f"wrote {out}")
