@@ -42,7 +42,7 @@ def test_diagnose_against_a_baseline_with_a_report(saved, tmp_path):
             "--baseline", str(saved["healthy.csv"]), "--report", str(tmp_path / "r")]  # fmt: skip
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
-    assert "DAMAGED: p1 (stage 1)" in result.stdout
+    assert "DAMAGED: P1 (STAGE 1)" in result.stdout
     assert re.search(r"(dB above|absent from) the\s+│?\s*baseline", result.stdout)
     assert (tmp_path / "r" / "index.html").exists()
     again = runner.invoke(app, args)

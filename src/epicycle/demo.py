@@ -15,7 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from epicycle.diagnosis import Diagnosis, diagnose, required_duration_s
+from epicycle.diagnosis import Diagnosis, DiagnosisError, diagnose, required_duration_s
+from epicycle.dynamics.sensors import default_channel
 from epicycle.report import ReportExistsError, report_files, write_report
 
 __all__ = ["DemoCase", "demo_cases", "run_demo"]
@@ -77,7 +78,8 @@ def run_demo(
     ``duration_s`` defaults to a quarter more than the shortest record the diagnosis
     accepts for the gear set, rounded up to a whole second (li2017: 3 s → 4 s).
     ``progress(message, fraction_done)`` is called as the work goes. Nothing is
-    overwritten unless ``overwrite`` is true.
+    overwritten unless ``overwrite`` is true; a ``duration_s`` too short to diagnose
+    raises :class:`~epicycle.diagnosis.DiagnosisError` before anything is simulated.
     """
     from epicycle.dynamics.integrate import simulate
     from epicycle.faults import parse_fault
@@ -90,8 +92,14 @@ def run_demo(
             f"{out} already holds demo output ({clashes[0].name}, …); choose another "
             "directory or allow overwriting (--force)"
         )
+    need, why = required_duration_s(gearset)
     if duration_s is None:
-        duration_s = float(math.ceil(DURATION_MARGIN * required_duration_s(gearset)[0]))
+        duration_s = float(math.ceil(DURATION_MARGIN * need))
+    elif duration_s < need:
+        raise DiagnosisError(
+            f"--duration {duration_s:g} s is too short to diagnose: at least {need:.3g} s is "
+            f"needed {why}"
+        )
     out.mkdir(parents=True, exist_ok=True)
     steps = 2 * len(cases)
     done = 0
@@ -101,14 +109,15 @@ def run_demo(
             progress(message, done / steps)
 
     records = {}
-    for name, spec, _ in cases:
+    for index, (name, spec, _) in enumerate(cases):
         tell(f"simulating {name}")
         faults = [parse_fault(spec, gearset)] if spec else []
         response = simulate(
-            gearset, duration_s, fs_hz=fs_hz, faults=faults, noise_snr_db=snr_db, seed=seed
-        )
+            gearset, duration_s, fs_hz=fs_hz, faults=faults, noise_snr_db=snr_db,
+            seed=seed + index,  # each record its own noise, the baseline's included
+        )  # fmt: skip
         path = response.save(out / f"{name}.h5", states=False)
-        records[name] = (response.channel("rot_acc:r"), path)
+        records[name] = (response.channel(default_channel(gearset)), path)
         done += 1
     healthy = records["healthy"][0]
     results = []

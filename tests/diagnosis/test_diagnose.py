@@ -52,7 +52,7 @@ def test_the_diagnosis_names_the_damaged_planet_group(records, gearsets, point, 
 @pytest.mark.parametrize("case", ["p1", "p2s", "p2r"])
 def test_the_measured_impulse_interval_is_the_damaged_tooth_interval(records, gearsets, case):
     # Table 1 (computed from the geometry): the impulses mark the damaged tooth's
-    # single-contact gap, within a quarter mesh period of the pitch point (<= 1.5 ms).
+    # single-contact gap, within 0.3 mesh period of the pitch point (<= 1.5 ms here).
     result = _diagnose(records, gearsets, "paper", case, snr_db=0.0)
     timing = gearsets["paper"].planet_fault_timing[case]
     assert result.features.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
@@ -145,5 +145,5 @@ def test_other_sensors_give_the_same_diagnosis(records, gearsets, channel, case)
         warnings.simplefilter("ignore")  # the planet-pass path's aliasing warning
         x = response.channel(channel)
     result = diagnose(x, response.fs_hz, gearsets["paper"])
-    expected = (None, None) if case == "healthy" else (STAGE[case], case)
-    assert (result.stage, result.member) == expected
+    expected = ("healthy", None, None) if case == "healthy" else ("damaged", STAGE[case], case)
+    assert (result.verdict, result.stage, result.member) == expected

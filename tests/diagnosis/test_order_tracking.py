@@ -62,3 +62,20 @@ def test_a_tacho_without_pulses_is_refused(li2017, fluctuating):
     flat[:10] = 1.0
     with pytest.raises(DiagnosisError, match="tacho"):
         diagnose(response.channel("rot_acc:r"), response.fs_hz, li2017, tacho=flat)
+
+
+def test_order_tracking_against_a_healthy_baseline(li2017, fluctuating):
+    # the baseline turns a little faster (700.5 r/min) and fluctuates too: each record is
+    # tracked at its own mean speed, and their sidebands still compare
+    faster = li2017.with_operating(input_speed_rpm=700.5)
+    healthy = simulate(faster, 4.0, speed_ripple=RIPPLE).with_noise(0.0, 2)
+    speed_hz = li2017.kinematics.members["s2"].speed_hz
+    response = fluctuating["p1"]
+    result = diagnose(
+        response.channel("rot_acc:r"), response.fs_hz, li2017,
+        tacho=_tacho(response, speed_hz, RIPPLE),
+        baseline=healthy.channel("rot_acc:r"),
+        baseline_tacho=_tacho(healthy, faster.kinematics.members["s2"].speed_hz, RIPPLE),
+    )  # fmt: skip
+    assert (result.stage, result.member) == ("1", "p1")
+    assert [f.step for f in result.findings][:2] == ["order tracking", "order tracking"]

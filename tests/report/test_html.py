@@ -101,7 +101,7 @@ def test_the_page_renders_in_chromium_with_every_figure_and_no_console_error(rep
     assert errors == []
     assert 'data-figures-decoded="true"' in dom
     assert f'data-figures="{len(FIGURES)}"' in dom
-    assert "Damaged: p2r in stage 2" in dom
+    assert "Damaged: p2r (stage 2)." in dom
 
 
 def test_the_browser_check_sees_a_broken_page(tmp_path):
@@ -128,3 +128,11 @@ def test_a_screenshot_of_the_page_is_not_blank(report, tmp_path):
     pixels = imread(shot)
     assert pixels.shape[0] >= 1000
     assert np.std(pixels[..., :3]) > 0.05
+
+
+def test_a_healthy_report_has_every_figure_too(records, gearsets, tmp_path):
+    response = records["paper", "healthy"].with_noise(0.0, 5)
+    result = diagnose(response.channel("rot_acc:r"), response.fs_hz, gearsets["paper"])
+    page = write_report(result, tmp_path).read_text(encoding="utf-8")
+    assert "Healthy." in page
+    assert page.count("data:image/png;base64,") == len(FIGURES)

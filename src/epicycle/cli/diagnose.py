@@ -21,9 +21,7 @@ from epicycle.cli.common import (
 
 
 def _diagnosis_tables(result) -> list[Table]:
-    verdict = result.verdict.upper()
-    if result.member:
-        verdict += f": {result.member}" + (f" (stage {result.stage})" if result.stage else "")
+    verdict = result.summary.upper()
     head = Table(title=f"{result.gearset_name} at {result.speed_rpm:g} r/min", show_header=False)
     head.add_row("verdict", f"[bold]{verdict}[/]")
     head.add_row("confidence", f"{result.confidence:.2f}")
@@ -154,6 +152,7 @@ def demo(
     from rich.progress import Progress
 
     from epicycle.demo import run_demo
+    from epicycle.diagnosis import DiagnosisError
     from epicycle.report import ReportExistsError
 
     gs = resolve_gearset(gearset, preset)
@@ -165,7 +164,7 @@ def demo(
                 progress=lambda message, done: bar.update(task, completed=done,
                                                           description=message),
             )  # fmt: skip
-    except ReportExistsError as exc:
+    except (ReportExistsError, DiagnosisError) as exc:
         raise fail(str(exc)) from None
     table = Table(title=f"{gs.name}: simulated records diagnosed ({out}/index.html)")
     for col in ("case", "fault", "verdict", "stage", "gear", "conf.", "interval ms", "right"):

@@ -83,7 +83,7 @@ def simulate(
     from epicycle.dynamics.integrate import SimulationError
     from epicycle.dynamics.integrate import simulate as run_simulation
     from epicycle.dynamics.output import SUFFIXES
-    from epicycle.dynamics.sensors import DEFAULT_CHANNEL
+    from epicycle.dynamics.sensors import default_channel
 
     gs = resolve_gearset(gearset, preset, speed, load)
     faults = parse_faults(gs, fault)
@@ -94,7 +94,7 @@ def simulate(
             raise fail(f"{target.name}: use one of {', '.join(suffixes)}")
         if target.exists() and not force:
             raise fail(f"{target} exists; pass --force to overwrite it")
-    channels = channel or [DEFAULT_CHANNEL]
+    channels = channel or [default_channel(gs)]
     from epicycle.dynamics.assembly import GearSetModel
     from epicycle.dynamics.sensors import check_channels
 

@@ -8,7 +8,12 @@
 ('damaged', '2', 'p2r')
 """
 
-from epicycle.diagnosis.candidates import Candidate, candidates, healthy_envelope_lines_hz
+from epicycle.diagnosis.candidates import (
+    Candidate,
+    candidates,
+    healthy_envelope_lines_hz,
+    shaft_order_lines_hz,
+)
 from epicycle.diagnosis.decision import Diagnosis, Finding, decide
 from epicycle.diagnosis.features import Features, HarmonicComb, extract_features
 from epicycle.diagnosis.run import DiagnosisError, diagnose, required_duration_s
@@ -26,4 +31,5 @@ __all__ = [
     "extract_features",
     "healthy_envelope_lines_hz",
     "required_duration_s",
+    "shaft_order_lines_hz",
 ]

@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["Candidate", "candidates", "healthy_envelope_lines_hz"]
+__all__ = ["Candidate", "candidates", "healthy_envelope_lines_hz", "shaft_order_lines_hz"]
 
 CandidateKind = Literal["sun", "ring", "planet"]
 
@@ -28,7 +28,8 @@ class Candidate:
     Attributes
     ----------
     member
-        Member or planet-group name (``"s1"``, ``"r"``, ``"p2r"``).
+        Member or planet-group name (``"s1"``, ``"r"``, ``"p2r"``); ``"<ring>.<stage>"`` for
+        one toothed section of a ring whose sections differ in fault frequency.
     kind
         ``"sun"``, ``"ring"`` or ``"planet"``.
     stages
@@ -83,15 +84,23 @@ def candidates(gearset) -> tuple[Candidate, ...]:
             )
     rings = {stage.ring for stage in gearset.stages.values()}
     for member, sids in central.items():
-        out.append(
-            Candidate(
-                member=member,
-                kind="ring" if member in rings else "sun",
-                stages=tuple(sids),
-                mesh_hz=tuple(mesh_hz[s] for s in sids),
-                fault_hz=frequencies[member],
+        kind = "ring" if member in rings else "sun"
+        if member in frequencies:
+            shared = [(member, tuple(sids))]
+        else:
+            # a gear whose toothed sections have different fault frequencies (a ring
+            # shared by stages with different planet counts) is one candidate per section
+            shared = [(f"{member}.{sid}", (sid,)) for sid in sids]
+        for name, where in shared:
+            out.append(
+                Candidate(
+                    member=name,
+                    kind=kind,
+                    stages=where,
+                    mesh_hz=tuple(mesh_hz[s] for s in where),
+                    fault_hz=frequencies[name],
+                )
             )
-        )
     return tuple(out)
 
 
@@ -121,3 +130,21 @@ def healthy_envelope_lines_hz(gearset, up_to_hz: float, *, harmonics: int = 10) 
         if passing > 0:
             lines.update(k * passing for k in range(1, int(up_to_hz / passing) + 1))
     return sorted(f for f in lines if 0.0 < f <= up_to_hz)
+
+
+def shaft_order_lines_hz(gearset, up_to_hz: float, *, orders: int = 3) -> list[float]:
+    """The first ``orders`` harmonics of every rotating member's speed, up to ``up_to_hz``.
+
+    Measured envelopes often carry the low shaft orders (unbalance, misalignment, runout:
+    1×, 2×, 3×); higher orders of a slow shaft are too dense to single out. They are
+    listed apart from :func:`healthy_envelope_lines_hz` because a fault harmonic is taken
+    for one only when the two coincide within the speed uncertainty, not within the
+    frequency resolution: li2017's p1 fault frequency, 8 Hz, is 0.8 % from the ring's speed,
+    7.93 Hz, and must stay a fault frequency.
+    """
+    lines: set[float] = set()
+    for member in gearset.kinematics.members.values():
+        speed = abs(member.speed_hz)
+        if speed > 0:
+            lines.update(k * speed for k in range(1, orders + 1) if k * speed <= up_to_hz)
+    return sorted(lines)

@@ -22,8 +22,8 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    p2s and p2r planets of li2017 share 8.667 Hz) are told apart by the interval between
    the two impulses of a pair: the candidate whose damaged-tooth interval (eqs. 12–17)
    matches the measured one. The impulses mark where the damaged tooth's single-contact
-   gap is, up to about a quarter of a mesh period from the pitch point the interval is
-   defined at: that is the model tolerance. An interval more than
+   gap is, up to about 0.3 of a mesh period from the pitch point the interval is defined
+   at: that is the model tolerance. An interval more than
    ``INTERVAL_MATCH_SIGMAS`` from every candidate leaves the gear open (the stage is still
    named) rather than naming the nearest.
 
@@ -55,7 +55,7 @@ BASELINE_GAIN = 2.0
 SIDEBAND_PRESENT_DB = 8.0
 SIDEBAND_MARGIN_DB = 3.0
 SIDEBAND_CONTRADICTION = 0.6
-INTERVAL_TOLERANCE_MESH_PERIODS = 0.25
+INTERVAL_TOLERANCE_MESH_PERIODS = 0.3
 INTERVAL_MATCH_SIGMAS = 3.0
 
 
@@ -117,14 +117,23 @@ class Diagnosis:
     speed_rpm: float = 0.0
 
     @property
+    def summary(self) -> str:
+        """One line: "healthy", or the damaged gear and stage as far as they are known."""
+        if self.verdict == "healthy":
+            return "healthy"
+        gear = self.member or "gear not identified"
+        return f"damaged: {gear}" + (f" (stage {self.stage})" if self.stage else "")
+
+    @property
     def envelope_peaks_hz(self) -> list[float]:
-        """Significant envelope peaks at fault harmonics (of the named gear, if damaged)."""
+        """Measured frequencies of the significant envelope peaks at fault harmonics (of the
+        named gear, if damaged)."""
         combs = self.features.combs
         chosen = [combs[self.member]] if self.member else list(combs.values())
         peaks = {
             round(float(f), 4)
             for comb in chosen
-            for f, counted in zip(comb.harmonics_hz, comb.counted, strict=True)
+            for f, counted in zip(comb.found_hz, comb.counted, strict=True)
             if counted
         }
         return sorted(peaks)
@@ -132,7 +141,11 @@ class Diagnosis:
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary (the object ``epicycle diagnose --json`` prints)."""
         k = self.features.kurtogram
-        pairs = self.features.pairs
+        # the impulse pairs are a planet's signature: reported when a planet stage is damaged
+        planet = self.verdict == "damaged" and (
+            self.member is None or self.features.candidates[self.member].kind == "planet"
+        )
+        pairs = self.features.pairs if planet else None
         return {
             "verdict": self.verdict,
             "stage": self.stage,
@@ -351,7 +364,7 @@ def decide(
         )
     )
 
-    stage_score *= _sideband_evidence(features, best, baseline, findings)
+    stage_score *= _sideband_evidence(features, group, baseline, findings)
     member, member_score = _member(features, group, gearset, findings)
     if member is not None:
         chosen = features.candidates[member]
@@ -368,25 +381,41 @@ def decide(
 
 
 def _sideband_evidence(
-    features: Features, best: Candidate, baseline: Features | None, findings: list[Finding]
+    features: Features, group: list[Candidate], baseline: Features | None, findings: list[Finding]
 ) -> float:
-    """Whether the fault frequency modulates the meshes of the stage it was put in."""
-    stages = sorted({sid for sid, member in features.sidebands if member == best.member})
-    level = {sid: features.sidebands[sid, best.member].total_energy_over_floor_db for sid in stages}
-    own = max(level[sid] for sid in best.stages)
-    others = [level[sid] for sid in stages if sid not in best.stages]
+    """Whether the group's fault frequency modulates the meshes of the stage(s) it works in."""
+    member = group[0].member  # the group shares one fault frequency, so one set of sidebands
+    own_stages = {sid for c in group for sid in c.stages}
+    level = {
+        sid: e.total_energy_over_floor_db
+        for (sid, m), e in features.sidebands.items()
+        if m == member
+    }
+    if not level or not own_stages & set(level):
+        findings.append(
+            Finding(
+                "sidebands",
+                "no sidebands to measure for this fault frequency (they would fall below 0 Hz)",
+                supports=None,
+                score=1.0,
+            )
+        )
+        return 1.0
+    own = max(v for sid, v in level.items() if sid in own_stages)
+    others = [v for sid, v in level.items() if sid not in own_stages]
     other = max(others) if others else -math.inf
-    words = ", ".join(f"stage {sid} {level[sid]:.1f} dB" for sid in stages)
+    words = ", ".join(f"stage {sid} {v:.1f} dB" for sid, v in sorted(level.items()))
     change = ""
     if baseline is not None:
-        deltas = [
-            features.sidebands[sid, best.member]
-            .relative_to(baseline.sidebands[sid, best.member])
-            .total_db
-            for sid in best.stages
+        # over-the-floor levels, so that records at slightly different speeds compare
+        before = [
+            baseline.sidebands[sid, member].total_energy_over_floor_db
+            for sid in own_stages
+            if (sid, member) in baseline.sidebands
         ]
-        change = f"; {max(deltas):+.1f} dB against the baseline"
-    text = f"sidebands ±m·{best.fault_hz:.3f} Hz of the mesh harmonics over the floor: {words}"
+        if before:
+            change = f"; {own - max(before):+.1f} dB against the baseline"
+    text = f"sidebands ±m·{group[0].fault_hz:.3f} Hz of the mesh harmonics over the floor: {words}"
     if own >= SIDEBAND_PRESENT_DB and own >= other + SIDEBAND_MARGIN_DB:
         findings.append(Finding("sidebands", text + change, supports=True, score=1.0))
         return 1.0
@@ -420,6 +449,17 @@ def _member(
     pairs = features.pairs
     if len(group) == 1 and not planets:
         return group[0].member, 1.0
+    if not planets:
+        findings.append(
+            Finding(
+                "member",
+                f"{', '.join(c.member for c in group)} share the fault frequency and make no "
+                "impulse pairs to tell them apart: the gear is left open",
+                supports=False,
+                score=1.0 / len(group),
+            )
+        )
+        return None, 1.0 / len(group)
     if pairs is None:
         if len(group) == 1:
             findings.append(
@@ -471,7 +511,7 @@ def _member(
             f"{1e3 * chosen.period_s:.2f} ms) with {1e3 * pairs.interval_s:.2f} ± "
             f"{1e3 * pairs.interval_std_s:.2f} ms between the two impulses; expected "
             f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen, gearset):.1f} ms "
-            f"(a quarter mesh period){verdict}",
+            f"(0.3 mesh period){verdict}",
             supports=matched,
             score=min(1.0, score),
         )

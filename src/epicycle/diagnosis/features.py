@@ -17,13 +17,24 @@ import numpy as np
 import scipy.signal
 from numpy.typing import NDArray
 
-from epicycle.diagnosis.candidates import Candidate, candidates, healthy_envelope_lines_hz
+from epicycle.diagnosis.candidates import (
+    Candidate,
+    candidates,
+    healthy_envelope_lines_hz,
+    shaft_order_lines_hz,
+)
 from epicycle.signal.envelope import envelope, find_peaks_at, squared_envelope_spectrum
 from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs
 from epicycle.signal.kurtogram import Kurtogram, fast_kurtogram
 from epicycle.signal.spectrum import SidebandEnergy, amplitude_spectrum, sideband_energy
 
-__all__ = ["Features", "HarmonicComb", "extract_features", "max_kurtogram_level"]
+__all__ = [
+    "Features",
+    "HarmonicComb",
+    "extract_features",
+    "max_kurtogram_level",
+    "widest_useful_level",
+]
 
 COMB_HARMONICS = 5
 # Half-width of the search for a fault harmonic, as a fraction of its frequency: the
@@ -46,11 +57,16 @@ class HarmonicComb:
         The candidate and its fault characteristic frequency.
     harmonics_hz
         The harmonics looked at.
+    found_hz
+        Frequency of the largest bin within the search range of each harmonic (the peak
+        when it is present).
     present
         Whether each is a significant peak (local maximum above 3× the local floor).
     ambiguous
         Whether each falls on a line the healthy gear set makes by itself (mesh beats,
-        planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`):
+        planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`),
+        or within the speed uncertainty on a shaft order
+        (:func:`~epicycle.diagnosis.candidates.shaft_order_lines_hz`):
         such a harmonic is not counted as evidence, unless a baseline record is given and
         the harmonic stands ``BASELINE_RISE`` times higher above its floor than there.
     ratio
@@ -67,6 +83,7 @@ class HarmonicComb:
     member: str
     fault_hz: float
     harmonics_hz: NDArray
+    found_hz: NDArray
     present: NDArray
     ambiguous: NDArray
     ratio: NDArray
@@ -145,8 +162,12 @@ class Features:
 
         For a complex band signal of n samples the classical kurtosis of Gaussian noise has
         a standard deviation of 2/√n (Antoni 2006); a band at level k holds N/2^k samples.
+        Level 0 is the real record itself, whose kurtosis has a standard deviation of
+        √(24/N).
         """
         k = self.kurtogram
+        if k.level == 0:
+            return float(k.kmax / math.sqrt(24.0 / self.record.size))
         n_band = self.record.size / 2.0**k.level
         return float(k.kmax / (2.0 / math.sqrt(n_band)))
 
@@ -154,6 +175,21 @@ class Features:
 def max_kurtogram_level(n_samples: int, nlevel: int = 8) -> int:
     """The deepest kurtogram level (at most ``nlevel``) a record of this length allows."""
     return max(1, min(nlevel, int(math.log2(n_samples)) - 7))
+
+
+def widest_useful_level(fs: float, found: dict[str, Candidate]) -> int:
+    """The deepest kurtogram level whose bands still show what the diagnosis reads.
+
+    A band of width B has an envelope with content up to B and resolves impulses about
+    1/B apart, so it must hold twice the highest fault harmonic looked at
+    (``COMB_HARMONICS + 0.5`` times the highest fault frequency) and four times the inverse
+    of the shortest damaged-tooth interval. At level k the bands are fs/2^(k+1) wide.
+    """
+    need = 2.0 * (COMB_HARMONICS + 0.5) * max(c.fault_hz for c in found.values())
+    intervals = [c.interval_s for c in found.values() if c.interval_s]
+    if intervals:
+        need = max(need, 4.0 / min(intervals))
+    return max(1, math.floor(math.log2(fs / (2.0 * need))))
 
 
 def _line_bins(ses_hz: NDArray, ses: NDArray, low_hz: float, high_hz: float) -> list[int]:
@@ -180,6 +216,7 @@ def _comb(
     ses_hz: NDArray,
     ses: NDArray,
     healthy_lines: NDArray,
+    shaft_lines: NDArray,
     resolution_hz: float,
     baseline: HarmonicComb | None,
 ) -> HarmonicComb:
@@ -199,6 +236,12 @@ def _comb(
             for h, tol in zip(harmonics, tolerance, strict=True)
         ]
     )
+    ambiguous |= np.array(
+        [
+            shaft_lines.size > 0 and float(np.min(np.abs(shaft_lines - h))) <= SPEED_TOLERANCE * h
+            for h in harmonics
+        ]
+    )
     if baseline is not None:
         # a healthy-set line that now stands far higher above its floor than in the
         # healthy machine's record is the fault's, not the healthy set's
@@ -215,6 +258,7 @@ def _comb(
         member=member,
         fault_hz=fault_hz,
         harmonics_hz=harmonics,
+        found_hz=found,
         present=present,
         ambiguous=ambiguous,
         ratio=ratio,
@@ -243,14 +287,23 @@ def _pairs(env: NDArray, fs: float, planets: list[Candidate]) -> tuple[ImpulsePa
 
 
 def _sidebands(x: NDArray, fs: float, gearset, found) -> dict[tuple[str, str], SidebandEnergy]:
+    """Sidebands of every (stage, candidate) pair whose lines all lie above 0 Hz."""
     spectrum = amplitude_spectrum(x, fs)
     out = {}
     for sid, stage in gearset.kinematics.stages.items():
+        top = max(SIDEBAND_HARMONICS) * stage.mesh_frequency_hz
         for member, cand in found.items():
+            if stage.mesh_frequency_hz <= max(SIDEBAND_ORDERS) * cand.fault_hz:
+                continue  # lower sidebands below 0 Hz: no such pair to measure
+            # the search allows the speed uncertainty of the highest line, within the
+            # quarter fault frequency that keeps neighbouring sidebands apart
+            tolerance = min(
+                max(spectrum.resolution_hz, SPEED_TOLERANCE * top), 0.25 * cand.fault_hz
+            )
             out[sid, member] = sideband_energy(
                 spectrum, fs, mesh_hz=stage.mesh_frequency_hz, fault_hz=cand.fault_hz,
                 harmonics=SIDEBAND_HARMONICS, orders=SIDEBAND_ORDERS,
-                tolerance_hz=spectrum.resolution_hz,
+                tolerance_hz=max(tolerance, 0.5 * spectrum.resolution_hz),
             )  # fmt: skip
     return out
 
@@ -277,7 +330,8 @@ def extract_features(
         timings[stage] = now - clock
         clock = now
 
-    kurtogram = fast_kurtogram(x, fs, nlevel=max_kurtogram_level(x.size, nlevel))
+    levels = min(max_kurtogram_level(x.size, nlevel), widest_useful_level(fs, found))
+    kurtogram = fast_kurtogram(x, fs, nlevel=levels)
     lap("kurtogram")
     band = _envelope_band(kurtogram, fs)
     env = envelope(x, fs, band=band)
@@ -286,6 +340,7 @@ def extract_features(
     resolution = fs / x.size
     top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found.values())
     lines = np.asarray(healthy_envelope_lines_hz(gearset, top))
+    shafts = np.asarray(shaft_order_lines_hz(gearset, top))
     combs = {
         m: _comb(
             m,
@@ -293,6 +348,7 @@ def extract_features(
             ses_hz,
             ses,
             lines,
+            shafts,
             resolution,
             None if baseline is None else baseline.combs.get(m),
         )

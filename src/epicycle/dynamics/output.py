@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from epicycle.dynamics.sensors import DEFAULT_CHANNEL
+from epicycle.dynamics.sensors import default_channel
 
 __all__ = ["SUFFIXES", "save_response"]
 
@@ -30,7 +30,7 @@ def save_response(
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
         raise ValueError(f"cannot write {path.name}: use one of {', '.join(SUFFIXES)}")
-    names = channels or [DEFAULT_CHANNEL]
+    names = channels or [default_channel(response.gearset)]
     data = {name: response.channel(name) for name in names}
     if suffix == ".csv":
         table = np.column_stack([response.time_s, *data.values()])
@@ -46,6 +46,7 @@ def save_response(
         if states:
             _write_states(f, response)
         group = f.create_group("channels")
+        f.attrs["default_channel"] = names[0]
         for name, values in data.items():
             group.create_dataset(name.replace("/", "_"), data=values)
         for key, value in response.metadata.items():

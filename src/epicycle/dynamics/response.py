@@ -99,10 +99,10 @@ class Response:
 
     def plot(self, channel: str | None = None, *, path: str | Path | None = None, **kwargs):
         """Waveform and spectrum of a channel (default: the default sensor channel)."""
-        from epicycle.dynamics.sensors import DEFAULT_CHANNEL
+        from epicycle.dynamics.sensors import default_channel
         from epicycle.plotting import plot_response
 
-        return plot_response(self, channel or DEFAULT_CHANNEL, path=path, **kwargs)
+        return plot_response(self, channel or default_channel(self.gearset), path=path, **kwargs)
 
     def save(
         self, path: str | Path, channels: list[str] | None = None, *, states: bool = True

@@ -20,9 +20,10 @@ Channel names
     is 1 when its contact passes the sensor. See :class:`HousingSensor` for the model
     and its defaults, and :func:`housing_acceleration` for any other setting.
 
-The default channel is ``rot_acc:r``. The ring is the one member that meshes with every
-planet of both stages, so damage on any planet reaches it through a single mesh, and it
-sits closest to the housing where the paper's accelerometer was mounted.
+The default channel is the rotational acceleration of the first stage's ring (``rot_acc:r``
+for li2017). In li2017 the ring is the one member that meshes with every planet of both
+stages, so damage on any planet reaches it through a single mesh, and it sits closest to
+the housing where the paper's accelerometer was mounted.
 """
 
 from __future__ import annotations
@@ -36,13 +37,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
-    "DEFAULT_CHANNEL",
     "AliasingWarning",
     "HousingSensor",
     "carrier_angle",
     "channel",
     "channel_names",
     "check_channels",
+    "default_channel",
     "housing_acceleration",
     "housing_sensor",
     "names_for",
@@ -50,7 +51,13 @@ __all__ = [
     "with_noise",
 ]
 
-DEFAULT_CHANNEL = "rot_acc:r"
+
+def default_channel(gearset) -> str:
+    """The default channel: the rotational acceleration of the first stage's ring
+    (``rot_acc:r`` for li2017)."""
+    return f"rot_acc:{next(iter(gearset.stages.values())).ring}"
+
+
 HOUSING = "housing_acc"
 _PASS = "pass"
 

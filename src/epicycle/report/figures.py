@@ -25,13 +25,6 @@ __all__ = [
 ZOOM_SIDEBANDS = 6
 
 
-def _title(diagnosis) -> str:
-    if diagnosis.verdict == "healthy":
-        return "healthy"
-    where = f"stage {diagnosis.stage}, " if diagnosis.stage else ""
-    return f"damaged: {where}{diagnosis.member}"
-
-
 def _focus(diagnosis):
     """The candidates the figures mark: the diagnosed gear, else one planet group a stage."""
     cands = diagnosis.features.candidates
@@ -64,7 +57,7 @@ def plot_signal(diagnosis):
     ax2.set_ylabel("envelope")
     for ax in (ax1, ax2):
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{diagnosis.gearset_name} — {_title(diagnosis)}", fontsize=11)
+    fig.suptitle(f"{diagnosis.gearset_name} — {diagnosis.summary}", fontsize=11)
     fig.tight_layout()
     return fig
 
@@ -153,11 +146,14 @@ def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
         mesh_hz = cand.mesh_hz[0]
         for ax, k in zip(row, harmonics, strict=True):
             centre = k * mesh_hz
-            zoom = spectrum.zoom(centre, (ZOOM_SIDEBANDS + 0.5) * cand.fault_hz)
+            # as many sidebands as fit between 0 Hz and fs/2
+            room = min(centre, f.fs_hz / 2.0 - centre) / cand.fault_hz - 0.5
+            shown = max(1, min(ZOOM_SIDEBANDS, int(room)))
+            zoom = spectrum.zoom(centre, min((shown + 0.5) * cand.fault_hz, 0.999 * centre))
             level_db = 20.0 * np.log10(np.maximum(zoom.amplitude, np.finfo(float).tiny))
             ax.plot(zoom.freqs_hz, level_db, lw=0.8, color="k")
             ax.axvline(centre, color="C0", lw=1.0)
-            for m in range(1, ZOOM_SIDEBANDS + 1):
+            for m in range(1, shown + 1):
                 for side in (-1, 1):
                     ax.axvline(centre + side * m * cand.fault_hz, color="C3", ls=":", lw=0.8)
             ax.set_title(

@@ -66,10 +66,7 @@ def _candidate_rows(diagnosis) -> str:
 
 
 def _summary(diagnosis) -> str:
-    if diagnosis.verdict == "healthy":
-        return "Healthy: no gear's fault signature stands out."
-    where = f" in stage {diagnosis.stage}" if diagnosis.stage else ""
-    return f"Damaged: {diagnosis.member}{where}."
+    return diagnosis.summary[0].upper() + diagnosis.summary[1:] + "."
 
 
 def write_report(diagnosis, directory: str | Path, *, overwrite: bool = False) -> Path:

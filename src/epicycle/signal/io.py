@@ -39,7 +39,6 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from epicycle.dynamics.sensors import DEFAULT_CHANNEL
 from epicycle.signal.checks import check_fs
 
 __all__ = [
@@ -146,8 +145,9 @@ def read_signal(
         The file; its suffix chooses the reader (see :data:`SUPPORTED_SUFFIXES`).
     channel
         Which channel (see the module docstring for each format); ``None`` takes the
-        format's default: the first non-time column of a text table, ``rot_acc:r`` of an
-        epicycle HDF5 file, otherwise the file's only channel.
+        format's default: the first non-time column of a text table, the simulator's
+        default channel of an epicycle HDF5 file (``rot_acc:r`` for li2017), otherwise the
+        file's only channel.
     fs
         Sampling frequency (Hz). Required where the file holds none (``.npy``, most
         ``.mat`` files, text tables without a time column); where the file holds one it
@@ -762,8 +762,9 @@ def _is_epicycle_file(f) -> bool:
 
 def _read_epicycle_hdf5(path: Path, f, channel: str | int | None) -> _Channel:
     names = list(f["channels"])
-    if channel is None and DEFAULT_CHANNEL in names:
-        name = DEFAULT_CHANNEL
+    default = f.attrs.get("default_channel")
+    if channel is None and default in names:
+        name = str(default)
     else:
         # the writer puts "/" in a channel name as "_", since "/" would make a subgroup
         wanted = None if channel is None else str(channel).replace("/", "_")
