@@ -46,7 +46,9 @@ def save_response(
         if states:
             _write_states(f, response)
         group = f.create_group("channels")
-        f.attrs["default_channel"] = names[0]
+        # what a reader takes when not told: the simulator's default if saved, else the first
+        preferred = default_channel(response.gearset)
+        f.attrs["default_channel"] = preferred if preferred in names else names[0]
         for name, values in data.items():
             group.create_dataset(name.replace("/", "_"), data=values)
         for key, value in response.metadata.items():
