@@ -111,3 +111,10 @@ def test_diagnose_order_tracks_with_a_tacho_column(li2017, tmp_path):
     data = json.loads(tracked.stdout)
     assert (data["stage"], data["member"]) == ("2", "p2r")
     assert data["findings"][0]["step"] == "order tracking"
+
+
+def test_demo_refuses_a_record_too_short_before_simulating(tmp_path):
+    result = runner.invoke(app, ["demo", "--out", str(tmp_path / "d"), "--duration", "1"])
+    assert result.exit_code == 2
+    assert "too short to diagnose: at least 3 s" in result.output.replace("\n", " ")
+    assert not (tmp_path / "d").exists()  # nothing simulated, nothing written

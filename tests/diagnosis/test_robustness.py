@@ -1,0 +1,47 @@
+"""Cases a review found: each once crashed the diagnosis or turned it silently wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from epicycle.diagnosis import candidates, diagnose
+from epicycle.diagnosis.decision import _member
+from epicycle.gearset import loads, preset_text
+
+
+def test_a_narrow_band_disturbance_does_not_hide_the_fault(records, gearsets):
+    # two 0.3 s tone bursts at 2003 Hz, 3x the record's RMS, on a p2r fault at -6 dB: the
+    # kurtogram must not settle on a band too narrow for the fault combs and the pairs
+    response = records["paper", "p2r"].with_noise(-6.0, 1)
+    x = response.channel("rot_acc:r")
+    t = response.time_s
+    bursts = ((t > 1.0) & (t < 1.3)) | ((t > 2.7) & (t < 3.0))
+    y = x + 3.0 * x.std() * np.sin(2 * np.pi * 2003.0 * t) * bursts
+    result = diagnose(y, response.fs_hz, gearsets["paper"])
+    assert (result.stage, result.member) == ("2", "p2r")
+    assert result.features.kurtogram.bw_hz >= 200.0
+
+
+def test_ring_sections_with_their_own_fault_frequencies():
+    # six planets in stage 1: the ring's 72-tooth section meets them at 14 Hz, its
+    # 78-tooth section the three of stage 2 at 7 Hz
+    text = preset_text("li2017").replace("planet_count = 3", "planet_count = 6", 1)
+    six = loads(text)
+    found = {c.member: c for c in candidates(six)}
+    assert found["r.1"].fault_hz == pytest.approx(14.0) and found["r.1"].stages == ("1",)
+    assert found["r.2"].fault_hz == pytest.approx(7.0) and found["r.2"].stages == ("2",)
+    noise = np.random.default_rng(0).normal(size=4 * 5120)
+    assert diagnose(noise, 5120.0, six).verdict == "healthy"
+
+
+def test_gears_without_impulse_pairs_sharing_a_frequency_are_left_open(records, gearsets):
+    response = records["paper", "p1"].with_noise(0.0, 1)
+    result = diagnose(response.channel("rot_acc:r"), response.fs_hz, gearsets["paper"])
+    found = result.features.candidates
+    findings = []
+    member, score = _member(
+        result.features, [found["s1"], found["s2"]], gearsets["paper"], findings
+    )
+    assert member is None and score == pytest.approx(0.5)
+    assert "left open" in findings[-1].statement
