@@ -118,3 +118,11 @@ def test_demo_refuses_a_record_too_short_before_simulating(tmp_path):
     assert result.exit_code == 2
     assert "too short to diagnose: at least 3 s" in result.output.replace("\n", " ")
     assert not (tmp_path / "d").exists()  # nothing simulated, nothing written
+
+
+def test_an_unwritable_report_directory_is_an_error_not_a_traceback(saved, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    result = runner.invoke(app, ["diagnose", str(saved["p1"]), "--report", str(blocker / "r")])
+    assert result.exit_code == 2
+    assert "cannot write the report" in result.output

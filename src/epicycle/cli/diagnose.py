@@ -117,6 +117,8 @@ def diagnose(
             page = write_report(result, report, overwrite=force)
         except ReportExistsError as exc:
             raise fail(str(exc)) from None
+        except OSError as exc:
+            raise fail(f"cannot write the report into {report}: {exc.strerror or exc}") from None
     if as_json:
         typer.echo(json.dumps(result.to_dict()))
     else:
@@ -166,6 +168,8 @@ def demo(
             )  # fmt: skip
     except (ReportExistsError, DiagnosisError) as exc:
         raise fail(str(exc)) from None
+    except OSError as exc:
+        raise fail(f"cannot write the demo into {out}: {exc.strerror or exc}") from None
     table = Table(title=f"{gs.name}: simulated records diagnosed ({out}/index.html)")
     for col in ("case", "fault", "verdict", "stage", "gear", "conf.", "interval ms", "right"):
         table.add_column(col)
