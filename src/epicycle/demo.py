@@ -152,7 +152,7 @@ def _write_summary(out: Path, results: list[DemoCase], gearset, duration_s, snr_
     rows = []
     for c in results:
         d = c.diagnosis
-        pairs = d.features.pairs
+        pairs = d.pairs
         expected = gearset.planet_fault_timing.get(c.expected_member) if c.expected_member else None
         interval = (
             "—"

@@ -55,8 +55,8 @@ def test_the_measured_impulse_interval_is_the_damaged_tooth_interval(records, ge
     # single-contact gap, within 0.3 mesh period of the pitch point (<= 1.5 ms here).
     result = _diagnose(records, gearsets, "paper", case, snr_db=0.0)
     timing = gearsets["paper"].planet_fault_timing[case]
-    assert result.features.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
-    assert result.features.pairs.period_s == pytest.approx(timing.period_s, rel=2e-3)
+    assert result.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
+    assert result.pairs.period_s == pytest.approx(timing.period_s, rel=2e-3)
     fault_hz = gearsets["paper"].fault_frequencies_hz[case]
     assert result.envelope_peaks_hz[0] == pytest.approx(fault_hz, abs=0.3)
 

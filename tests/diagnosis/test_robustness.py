@@ -45,3 +45,24 @@ def test_gears_without_impulse_pairs_sharing_a_frequency_are_left_open(records, 
     )
     assert member is None and score == pytest.approx(0.5)
     assert "left open" in findings[-1].statement
+
+
+def test_each_planet_group_is_searched_for_pairs_around_its_own_period():
+    # planets of periods 60 ms and 130 ms: one search over 51-150 ms would also take in the
+    # 120 ms double of the shorter; each group gets its own +-15 % window
+    from epicycle.diagnosis import Candidate
+    from epicycle.diagnosis.features import _pair_searches
+
+    fs = 5120.0
+    env = 0.05 * np.abs(np.random.default_rng(0).normal(size=int(3.0 * fs)))
+    for start in np.arange(0.01, 2.95, 0.06):
+        for t in (start, start + 0.021):
+            env[int(t * fs) : int(t * fs) + 20] += np.exp(-np.arange(20) / 5.0)
+    short = Candidate("pa", "planet", ("1",), (400.0,), 1 / 0.06, 0.021, 0.06)
+    long = Candidate("pb", "planet", ("2",), (300.0,), 1 / 0.13, 0.04, 0.13)
+    searches = _pair_searches(env, fs, [short, long])
+    found, _ = searches["pa"]
+    assert found.period_s == pytest.approx(0.06, abs=3e-4)
+    assert found.interval_s == pytest.approx(0.021, abs=5e-4)
+    other, _ = searches["pb"]
+    assert other is None or 0.11 <= other.period_s <= 0.15

@@ -45,7 +45,7 @@ def test_a_single_stage_set_is_diagnosed(simple, responses, case, member):
     assert result.stage == (None if member is None else "1")
     if case == "p":
         timing = simple.planet_fault_timing["p"]
-        assert result.features.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
+        assert result.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
 
 
 def test_its_report_draws_every_figure(simple, responses, tmp_path):

@@ -28,7 +28,7 @@ def _diagnosis_tables(result) -> list[Table]:
     k = result.features.kurtogram
     head.add_row("kurtogram", f"level {k.level:.1f}, fc {k.fc_hz:.0f} Hz, bw {k.bw_hz:.0f} Hz, "
                  f"K max {k.kmax:.2f}")  # fmt: skip
-    pairs = result.features.pairs
+    pairs = result.pairs
     if pairs is not None:
         head.add_row("impulse pairs", f"period {pairs.period_s:.4f} s, interval "
                      f"{pairs.interval_s:.4f} ± {pairs.interval_std_s:.4f} s")  # fmt: skip
@@ -176,7 +176,7 @@ def demo(
     timing = gs.planet_fault_timing
     for case in cases:
         d = case.diagnosis
-        pairs = d.features.pairs
+        pairs = d.pairs
         interval = "—"
         if case.expected_member and pairs is not None:
             expected = timing[case.expected_member].interval_s

@@ -41,6 +41,7 @@ import numpy as np
 
 from epicycle.diagnosis.candidates import Candidate
 from epicycle.diagnosis.features import Features, HarmonicComb
+from epicycle.signal.impulses import ImpulsePairs
 
 __all__ = ["DETECTION_FRACTION", "Diagnosis", "Finding", "decide"]
 
@@ -98,6 +99,9 @@ class Diagnosis:
         0…1, see the module docstring.
     findings
         The evidence, step by step.
+    pairs, pairs_note
+        The impulse pairs of the diagnosed planet group (when healthy: of the first planet
+        group, for the figures), or ``None`` and why.
     features
         The features of the record.
     baseline
@@ -112,6 +116,8 @@ class Diagnosis:
     confidence: float
     findings: tuple[Finding, ...]
     features: Features = field(repr=False)
+    pairs: ImpulsePairs | None = field(default=None, repr=False)
+    pairs_note: str = ""
     baseline: Features | None = field(default=None, repr=False)
     gearset_name: str = ""
     speed_rpm: float = 0.0
@@ -145,7 +151,7 @@ class Diagnosis:
         planet = self.verdict == "damaged" and (
             self.member is None or self.features.candidates[self.member].kind == "planet"
         )
-        pairs = self.features.pairs if planet else None
+        pairs = self.pairs if planet else None
         return {
             "verdict": self.verdict,
             "stage": self.stage,
@@ -211,9 +217,7 @@ def _interval_tolerance_s(candidate: Candidate, gearset) -> float:
     return INTERVAL_TOLERANCE_MESH_PERIODS / mesh_hz
 
 
-def _interval_likelihoods(features: Features, group: list[Candidate], gearset) -> dict[str, float]:
-    pairs = features.pairs
-    assert pairs is not None
+def _interval_likelihoods(pairs: ImpulsePairs, group: list[Candidate], gearset) -> dict[str, float]:
     out = {}
     for c in group:
         sigma = math.hypot(pairs.interval_std_s, _interval_tolerance_s(c, gearset))
@@ -262,6 +266,7 @@ def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosi
                 score=HIDDEN_COMB_CONFIDENCE,
             )
         )
+    pairs, note = next(iter(features.pair_searches.values()), (None, "no planets"))
     return Diagnosis(
         verdict="healthy",
         stage=None,
@@ -269,6 +274,8 @@ def _healthy(features: Features, findings: list[Finding], **context) -> Diagnosi
         confidence=confidence,
         findings=tuple(findings),
         features=features,
+        pairs=pairs,
+        pairs_note=note,
         **context,
     )
 
@@ -369,6 +376,8 @@ def decide(
     if member is not None:
         chosen = features.candidates[member]
         stage = chosen.stages[0] if len(chosen.stages) == 1 else None
+    planets = [c for c in group if c.kind == "planet"]
+    pairs, note = features.pairs_for(planets[0].member) if planets else (None, "")
     return Diagnosis(
         verdict="damaged",
         stage=stage,
@@ -376,6 +385,8 @@ def decide(
         confidence=detect_score * stage_score * member_score,
         findings=tuple(findings),
         features=features,
+        pairs=pairs,
+        pairs_note=note,
         **context,
     )
 
@@ -446,7 +457,7 @@ def _member(
 ) -> tuple[str | None, float]:
     """Which gear of a group with one fault frequency: by the impulse-pair interval."""
     planets = [c for c in group if c.kind == "planet"]
-    pairs = features.pairs
+    pairs, note = features.pairs_for(planets[0].member) if planets else (None, "")
     if len(group) == 1 and not planets:
         return group[0].member, 1.0
     if not planets:
@@ -465,7 +476,7 @@ def _member(
             findings.append(
                 Finding(
                     "member",
-                    f"no impulse pairs to confirm it: {features.pairs_note}",
+                    f"no impulse pairs to confirm it: {note}",
                     supports=False,
                     score=0.7,
                 )
@@ -475,13 +486,13 @@ def _member(
             Finding(
                 "member",
                 f"{', '.join(c.member for c in group)} share the fault frequency and no "
-                f"impulse pairs were found to tell them apart ({features.pairs_note})",
+                f"impulse pairs were found to tell them apart ({note})",
                 supports=False,
                 score=1.0 / len(group),
             )
         )
         return None, 1.0 / len(group)
-    likelihood = _interval_likelihoods(features, planets, gearset)
+    likelihood = _interval_likelihoods(pairs, planets, gearset)
     member = max(likelihood, key=likelihood.__getitem__)
     total = sum(likelihood.values())
     chosen = features.candidates[member]

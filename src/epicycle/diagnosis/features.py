@@ -125,12 +125,10 @@ class Features:
         Squared envelope spectrum of that band.
     combs
         :class:`HarmonicComb` of every candidate, by member.
-    pairs
-        Impulse pairs in the envelope, searched for around the planet periods (``None``
-        if the gear set has no planets or too few impulses were found; see
-        ``pairs_note``).
-    pairs_note
-        Why ``pairs`` is ``None``, else empty.
+    pair_searches
+        For each planet group, the impulse pairs found in the envelope within ±15 % of
+        its period (groups with one period share one search), and why none were found
+        (else an empty note); see :meth:`pairs_for`.
     sidebands
         Sidebands k·f_mesh ± m·f_fault (k, m = 1…3) of every candidate fault frequency
         around the mesh harmonics of every stage, by ``(stage, member)``: whether the fault
@@ -150,11 +148,17 @@ class Features:
     ses_hz: NDArray = field(repr=False)
     ses: NDArray = field(repr=False)
     combs: dict[str, HarmonicComb]
-    pairs: ImpulsePairs | None
-    pairs_note: str
+    pair_searches: dict[str, tuple[ImpulsePairs | None, str]]
     sidebands: dict[tuple[str, str], SidebandEnergy]
     candidates: dict[str, Candidate]
     timings_s: dict[str, float] = field(default_factory=dict)
+
+    def pairs_for(self, member: str) -> tuple[ImpulsePairs | None, str]:
+        """The impulse pairs searched for around ``member``'s planet period, and why there
+        are none when there are none."""
+        if member not in self.pair_searches:
+            return None, f"{member} is not a planet: it makes no impulse pairs"
+        return self.pair_searches[member]
 
     @property
     def kurtosis_significance(self) -> float:
@@ -275,15 +279,23 @@ def _envelope_band(kurtogram: Kurtogram, fs: float) -> tuple[float, float]:
     return (0.0 if low <= 1e-9 * fs else low, nyquist if high >= nyquist * (1 - 1e-9) else high)
 
 
-def _pairs(env: NDArray, fs: float, planets: list[Candidate]) -> tuple[ImpulsePairs | None, str]:
-    if not planets:
-        return None, "the gear set has no planets"
-    periods = [c.period_s for c in planets if c.period_s]
-    search = ((1 - PAIR_PERIOD_MARGIN) * min(periods), (1 + PAIR_PERIOD_MARGIN) * max(periods))
-    try:
-        return find_impulse_pairs(env, fs, period_range_s=search), ""
-    except ValueError as exc:
-        return None, str(exc)
+def _pair_searches(
+    env: NDArray, fs: float, planets: list[Candidate]
+) -> dict[str, tuple[ImpulsePairs | None, str]]:
+    """One impulse-pair search per distinct planet period, within ±15 % of it: a range
+    spanning planets of very different periods would take in multiples of the shorter."""
+    by_period: dict[float, tuple[ImpulsePairs | None, str]] = {}
+    out = {}
+    for c in planets:
+        key = round(c.period_s, 9)
+        if key not in by_period:
+            search = ((1 - PAIR_PERIOD_MARGIN) * c.period_s, (1 + PAIR_PERIOD_MARGIN) * c.period_s)
+            try:
+                by_period[key] = (find_impulse_pairs(env, fs, period_range_s=search), "")
+            except ValueError as exc:
+                by_period[key] = (None, str(exc))
+        out[c.member] = by_period[key]
+    return out
 
 
 def _sidebands(x: NDArray, fs: float, gearset, found) -> dict[tuple[str, str], SidebandEnergy]:
@@ -355,7 +367,7 @@ def extract_features(
         for m, c in found.items()
     }
     lap("fault harmonics")
-    pairs, note = _pairs(env, fs, [c for c in found.values() if c.kind == "planet"])
+    searches = _pair_searches(env, fs, [c for c in found.values() if c.kind == "planet"])
     lap("impulse pairs")
     sidebands = _sidebands(x, fs, gearset, found)
     lap("sidebands")
@@ -369,8 +381,7 @@ def extract_features(
         ses_hz=ses_hz,
         ses=ses,
         combs=combs,
-        pairs=pairs,
-        pairs_note=note,
+        pair_searches=searches,
         sidebands=sidebands,
         candidates=found,
         timings_s=timings,

@@ -181,7 +181,7 @@ def plot_impulse_pairs(diagnosis):
     """
     plt = load_pyplot()
     f = diagnosis.features
-    pairs = f.pairs
+    pairs = diagnosis.pairs
     fig, ax = plt.subplots(figsize=(9, 3.8))
     span = _pair_window_s(diagnosis)
     n = min(f.record.size, int(span * f.fs_hz))
@@ -189,7 +189,7 @@ def plot_impulse_pairs(diagnosis):
     ax.plot(t, f.envelope[:n], lw=0.7, color="0.45")
     top = float(np.max(f.envelope[:n]))
     if pairs is None:
-        ax.set_title(f"No impulse pairs: {f.pairs_note}", fontsize=9)
+        ax.set_title(f"No impulse pairs: {diagnosis.pairs_note}", fontsize=9)
     else:
         inside = pairs.times_s < span
         phase = (pairs.times_s[inside] - pairs.first_phase_s) % pairs.period_s
