@@ -133,11 +133,17 @@ def plot_envelope_spectrum(diagnosis):
 
 
 def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
-    """Spectrum around the mesh harmonics with the fault sidebands marked (Fig. 16)."""
+    """Spectrum around the mesh harmonics with the fault sidebands marked (Fig. 16).
+
+    Each row is a stage (the diagnosed gear's, or one per stage when healthy): its mesh
+    harmonics k·f_mesh (blue), the sidebands k·f_mesh ± m·f_fault of its gear (red), and
+    the mesh harmonics of the other stages that fall in the window (grey).
+    """
     plt = load_pyplot()
     f = diagnosis.features
     spectrum = amplitude_spectrum(f.record, f.fs_hz)
     focus = _focus(diagnosis)
+    all_mesh_hz = sorted({hz for c in f.candidates.values() for hz in c.mesh_hz})
     fig, axes = plt.subplots(
         len(focus), len(harmonics), figsize=(3.2 * len(harmonics), 2.8 * len(focus)),
         squeeze=False,
@@ -153,6 +159,11 @@ def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
             level_db = 20.0 * np.log10(np.maximum(zoom.amplitude, np.finfo(float).tiny))
             ax.plot(zoom.freqs_hz, level_db, lw=0.8, color="k")
             ax.axvline(centre, color="C0", lw=1.0)
+            lo, hi = zoom.freqs_hz[0], zoom.freqs_hz[-1]
+            for other in all_mesh_hz:
+                for line in other * np.arange(1, int(hi / other) + 1):
+                    if lo <= line <= hi and abs(line - centre) > 1e-6 * centre:
+                        ax.axvline(line, color="0.55", lw=1.0)
             for m in range(1, shown + 1):
                 for side in (-1, 1):
                     ax.axvline(centre + side * m * cand.fault_hz, color="C3", ls=":", lw=0.8)
@@ -163,7 +174,11 @@ def plot_zoom_spectrum(diagnosis, *, harmonics: tuple[int, ...] = (1, 2, 3)):
             ax.set_xlabel("frequency (Hz)", fontsize=8)
             ax.grid(alpha=0.3)
         row[0].set_ylabel("amplitude (dB)", fontsize=8)
-    fig.suptitle("Mesh harmonics (blue) and fault sidebands (red)", fontsize=10)
+    fig.suptitle(
+        "Mesh harmonics of the stage (blue), its gear's fault sidebands (red), other stages' "
+        "mesh harmonics (grey)",
+        fontsize=10,
+    )
     fig.tight_layout()
     return fig
 
