@@ -117,3 +117,27 @@ def test_intervals_are_positive_and_shorter_than_the_period(teeth, arrangement, 
     assert timing.interval_s + timing.complement_s == pytest.approx(timing.period_s)
     # Sun and ring face each other across the planet: the gaps are π ∓ π/z_p of turn.
     assert timing.rotation_angle_rad == pytest.approx(math.pi - math.pi / zp, rel=1e-9)
+
+
+def test_the_contact_leads_of_a_mesh_add_up_to_its_contact_ratio(li2017):
+    # entering from the planet's tip (mate drives) or from the mate's tip (planet drives),
+    # the two leads to the pitch point together span the whole path of contact
+    from epicycle.timing import _contact_lead
+
+    for group in li2017.planet_groups:
+        for mesh in li2017.meshes.values():
+            if group in (mesh.member_a, mesh.member_b):
+                both = _contact_lead(group, mesh, True) + _contact_lead(group, mesh, False)
+                assert both == pytest.approx(mesh.contact_ratio, rel=1e-12)
+
+
+def test_the_impulses_are_the_contact_starts_apart(li2017):
+    # li2017's p2r enters the ring mesh 0.99 mesh periods before its pitch point and the
+    # planet-planet mesh 0.79 before: its impulses are 0.21 mesh periods closer together
+    # than the pitch-point interval t_rp; p2s enters both of its meshes equally early
+    p2r, p2s = li2017.planet_fault_timing["p2r"], li2017.planet_fault_timing["p2s"]
+    assert p2r.mesh_period_s == pytest.approx(1 / 182.0)
+    assert (p2r.interval_s - p2r.impulse_interval_s) / p2r.mesh_period_s == pytest.approx(
+        0.208, abs=0.002
+    )
+    assert p2s.impulse_interval_s == pytest.approx(p2s.interval_s, abs=1e-9)

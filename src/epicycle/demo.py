@@ -157,7 +157,10 @@ def _write_summary(out: Path, results: list[DemoCase], gearset, duration_s, snr_
         interval = (
             "—"
             if pairs is None or expected is None
-            else (f"{1e3 * pairs.interval_s:.1f} ms ({1e3 * expected.interval_s:.1f} ms expected)")
+            else (
+                f"{1e3 * pairs.interval_s:.1f} ms "
+                f"({1e3 * expected.impulse_interval_s:.1f} ms expected)"
+            )
         )
         rows.append(
             f'<tr><td><a href="{c.name}/index.html">{html.escape(c.name)}</a></td>'

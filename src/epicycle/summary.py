@@ -125,6 +125,7 @@ def gearset_summary(gearset: GearSet) -> dict[str, Any]:
             name: {
                 "meshes": list(t.meshes),
                 "interval_s": t.interval_s,
+                "impulse_interval_s": t.impulse_interval_s,
                 "period_s": t.period_s,
                 "complement_s": t.complement_s,
                 "rotation_angle_rad": t.rotation_angle_rad,

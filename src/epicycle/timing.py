@@ -24,6 +24,15 @@ frame the power runs from sun to ring or from ring to sun through the planets.
 
 Of the two gaps between the impulses in each revolution (t and T − t), the shorter
 one is reported as *the* interval, with the meshes in the order the tooth meets them.
+
+A missing or broken tooth shows itself when it would *come into* contact: the mesh loses
+a tooth pair from then on. Contact starts before the pitch point by the length of the
+path of contact on the entering side over the base pitch: the planet's tip side when the
+mate drives it, the mate's tip side when the planet drives. The impulses are therefore
+``impulse_interval_s`` apart: the pitch-point interval plus the difference of the two
+meshes' lead times. On simulated signals this lead-time correction matches the measured
+intervals to 0.03 mesh periods: li2017's p1, p2s and p2r (−0.04, 0, −0.21 mesh periods)
+and the example simple planetary (−0.28).
 """
 
 from __future__ import annotations
@@ -60,6 +69,11 @@ class PlanetFaultTiming:
         contact ratio of each mesh).
     rotation_angle_rad
         Angle the planet turns in ``interval_s`` (the paper's θ_sr, θ_sp, θ_rp).
+    contact_lead_mesh_periods
+        How long before its pitch-point contact the tooth comes into contact in each
+        mesh, in mesh periods.
+    mesh_period_s
+        The stage's mesh period.
     """
 
     group: str
@@ -68,6 +82,15 @@ class PlanetFaultTiming:
     period_s: float
     contact_mesh_periods: tuple[float, float]
     rotation_angle_rad: float
+    contact_lead_mesh_periods: tuple[float, float]
+    mesh_period_s: float
+
+    @property
+    def impulse_interval_s(self) -> float:
+        """Time between the damaged tooth's contact *starts* in the two meshes: where the
+        impulses of a missing tooth sit (see the module docstring)."""
+        lead_first, lead_second = self.contact_lead_mesh_periods
+        return self.interval_s - (lead_second - lead_first) * self.mesh_period_s
 
     @property
     def complement_s(self) -> float:
@@ -77,6 +100,27 @@ class PlanetFaultTiming:
 
 def _direction(frm: tuple[float, float], to: tuple[float, float]) -> float:
     return math.atan2(to[1] - frm[1], to[0] - frm[0])
+
+
+def _contact_lead(planet: str, mesh, planet_driven: bool) -> float:
+    """Mesh periods from the start of a planet tooth's contact to its pitch point.
+
+    Contact enters from the driven gear's tip: the planet's tip when the mate drives, the
+    mate's tip when the planet drives. Along the line of action the pitch point lies
+    r_b·tan α_w from each gear's base-tangent point and a tip √(r_a² − r_b²) from it; for a
+    ring both tangent points lie on the same side of the pitch point.
+    """
+    geo = mesh.geometry
+    own, mate = (geo.gear_a, geo.gear_b) if mesh.member_a == planet else (geo.gear_b, geo.gear_a)
+    tan_alpha = math.tan(geo.operating_pressure_angle_rad)
+
+    def tip_beyond_pitch(gear) -> float:
+        tip = math.sqrt(max(0.0, gear.addendum_radius_m**2 - gear.base_radius_m**2))
+        pitch = gear.base_radius_m * tan_alpha
+        return pitch - tip if gear.internal else tip - pitch
+
+    entering = own if planet_driven else mate
+    return tip_beyond_pitch(entering) / geo.base_pitch_m
 
 
 def _half_thickness(planet_gear, mesh) -> float:
@@ -102,6 +146,11 @@ class PlanetPass:
         contact in ``outer_mesh`` (in [0, 2π)).
     speed_rel_carrier_rad_s
         The planet's speed relative to the carrier.
+    contact_lead_mesh_periods
+        How long before its pitch-point contact a tooth comes into contact in the inner
+        and the outer mesh, in mesh periods.
+    planet_teeth
+        The planet's number of teeth (mesh periods per planet revolution).
     """
 
     group: str
@@ -109,6 +158,8 @@ class PlanetPass:
     outer_mesh: str
     turn_rad: float
     speed_rel_carrier_rad_s: float
+    contact_lead_mesh_periods: tuple[float, float]
+    planet_teeth: int
 
     @property
     def time_s(self) -> float:
@@ -136,7 +187,7 @@ def planet_passes(gearset) -> dict[str, PlanetPass]:
             own = [m for m in chain if group.name in (m.member_a, m.member_b)]
             if len(own) != 2:
                 raise ValueError(f"planet group {group.name} must take part in two meshes")
-            angles = []
+            angles, leads = [], []
             for position, mesh in enumerate(own):
                 if mesh.kind == "planet_planet":
                     other = groups[mesh.member_b if mesh.member_a == group.name else mesh.member_a]
@@ -149,8 +200,12 @@ def planet_passes(gearset) -> dict[str, PlanetPass]:
                 mate_drives = (position == 0) == sun_drives
                 delta = _half_thickness(group.gear, mesh)
                 angles.append(theta + rho * delta if mate_drives else theta - rho * delta)
+                leads.append(_contact_lead(group.name, mesh, planet_driven=mate_drives))
             turn = (rho * (angles[1] - angles[0])) % _TWO_PI
-            out[group.name] = PlanetPass(group.name, own[0].name, own[1].name, turn, rel)
+            out[group.name] = PlanetPass(
+                group.name, own[0].name, own[1].name, turn, rel, (leads[0], leads[1]),
+                group.gear.teeth,
+            )  # fmt: skip
     return out
 
 
@@ -160,8 +215,10 @@ def planet_fault_timing(gearset) -> dict[str, PlanetFaultTiming]:
     for name, passing in planet_passes(gearset).items():
         inner, outer = gearset.meshes[passing.inner_mesh], gearset.meshes[passing.outer_mesh]
         first, second, turn = inner, outer, passing.turn_rad
+        leads = passing.contact_lead_mesh_periods
         if turn > math.pi:
             first, second, turn = outer, inner, _TWO_PI - turn
+            leads = leads[::-1]
         out[name] = PlanetFaultTiming(
             group=name,
             meshes=(first.name, second.name),
@@ -169,5 +226,7 @@ def planet_fault_timing(gearset) -> dict[str, PlanetFaultTiming]:
             period_s=passing.period_s,
             contact_mesh_periods=(first.contact_ratio, second.contact_ratio),
             rotation_angle_rad=turn,
+            contact_lead_mesh_periods=leads,
+            mesh_period_s=passing.period_s / passing.planet_teeth,
         )
     return out

@@ -51,11 +51,15 @@ def test_the_diagnosis_names_the_damaged_planet_group(records, gearsets, point, 
 
 @pytest.mark.parametrize("case", ["p1", "p2s", "p2r"])
 def test_the_measured_impulse_interval_is_the_damaged_tooth_interval(records, gearsets, case):
-    # Table 1 (computed from the geometry): the impulses mark the damaged tooth's
-    # single-contact gap, within 0.3 mesh period of the pitch point (<= 1.5 ms here).
+    # Table 1 (computed from the geometry) gives the pitch-point interval (within 1.5 ms);
+    # the impulses are where the tooth would come into contact, impulse_interval_s apart
+    # (to a tenth of a mesh period).
     result = _diagnose(records, gearsets, "paper", case, snr_db=0.0)
     timing = gearsets["paper"].planet_fault_timing[case]
     assert result.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
+    assert result.pairs.interval_s == pytest.approx(
+        timing.impulse_interval_s, abs=0.1 * timing.mesh_period_s
+    )
     assert result.pairs.period_s == pytest.approx(timing.period_s, rel=2e-3)
     fault_hz = gearsets["paper"].fault_frequencies_hz[case]
     assert result.envelope_peaks_hz[0] == pytest.approx(fault_hz, abs=0.3)

@@ -45,7 +45,11 @@ def test_a_single_stage_set_is_diagnosed(simple, responses, case, member):
     assert result.stage == (None if member is None else "1")
     if case == "p":
         timing = simple.planet_fault_timing["p"]
-        assert result.pairs.interval_s == pytest.approx(timing.interval_s, abs=1.5e-3)
+        # 0.28 mesh periods short of the pitch-point interval: the ring mesh's contact
+        # leads its pitch point by more than the sun mesh's
+        assert result.pairs.interval_s == pytest.approx(
+            timing.impulse_interval_s, abs=0.1 * timing.mesh_period_s
+        )
 
 
 def test_its_report_draws_every_figure(simple, responses, tmp_path):

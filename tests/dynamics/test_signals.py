@@ -60,9 +60,9 @@ def test_a_missing_planet_tooth_gives_impulse_pairs_the_fault_interval_apart(
 ):
     # Table 1: pairs of close impulses t_sr = 0.0595 s, t_sp = 0.0213 s, t_rp = 0.0358 s
     # apart, repeating every planet revolution (0.125 s, 0.1154 s), read off the signal.
-    # The impulses mark the single-contact gap of the missing tooth, which sits up to a
-    # fifth of a mesh period from the pitch point the interval is defined at: tolerance
-    # 1.5 ms.
+    # Table 1's intervals are between pitch-point contacts (tolerance 1.5 ms); the
+    # impulses sit where the missing tooth would come into contact, so they are
+    # impulse_interval_s apart, to a tenth of a mesh period.
     timing = li2017.planet_fault_timing[planet.split("_")[0]]
     times, _ = _impulse_times(signals[planet])
     gaps = np.diff(times)
@@ -70,6 +70,7 @@ def test_a_missing_planet_tooth_gives_impulse_pairs_the_fault_interval_apart(
     short, long = gaps[gaps < timing.period_s / 2], gaps[gaps >= timing.period_s / 2]
     assert short == pytest.approx(timing.interval_s, abs=1.5e-3)
     assert long == pytest.approx(timing.complement_s, abs=1.5e-3)
+    assert short == pytest.approx(timing.impulse_interval_s, abs=0.1 * timing.mesh_period_s)
     assert np.diff(times[::2]) == pytest.approx(timing.period_s, abs=0.5e-3)
 
 

@@ -179,7 +179,7 @@ def demo(
         pairs = d.pairs
         interval = "—"
         if case.expected_member and pairs is not None:
-            expected = timing[case.expected_member].interval_s
+            expected = timing[case.expected_member].impulse_interval_s
             interval = f"{1e3 * pairs.interval_s:.1f} ({1e3 * expected:.1f})"
         table.add_row(
             case.name, case.fault or "none", d.verdict, d.stage or "—", d.member or "—",

@@ -113,6 +113,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
         "planet",
         "first → second mesh",
         "interval (s)",
+        "impulses (s)",
         "period (s)",
         "contact (mesh periods)",
     ):
@@ -124,6 +125,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             name,
             " → ".join(t["meshes"]),
             f"{t['interval_s']:.4f}",
+            f"{t['impulse_interval_s']:.4f}",
             f"{t['period_s']:.4f}",
             " / ".join(f"{c:.2f}" for c in t["contact_mesh_periods"]),
         )

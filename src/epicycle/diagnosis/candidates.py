@@ -40,9 +40,12 @@ class Candidate:
         Fault characteristic frequency (Hz): how often one damaged tooth meets a mating
         gear (planet: once per revolution relative to the carrier, in each of its meshes).
     interval_s, period_s
-        For a planet: the time between the damaged tooth's contacts in its two meshes
-        (the shorter gap) and the planet period relative to the carrier. ``None`` for
-        suns and rings.
+        For a planet: the time between the damaged tooth's pitch-point contacts in its
+        two meshes (the shorter gap; the paper's t_sr, t_sp, t_rp) and the planet period
+        relative to the carrier. ``None`` for suns and rings.
+    impulse_interval_s
+        For a planet: the time between the starts of those contacts, where a missing
+        tooth's two impulses sit (:attr:`epicycle.timing.PlanetFaultTiming.impulse_interval_s`).
     meshes
         For a planet, the two meshes in the order the tooth meets them across the
         shorter gap.
@@ -55,6 +58,7 @@ class Candidate:
     fault_hz: float
     interval_s: float | None = None
     period_s: float | None = None
+    impulse_interval_s: float | None = None
     meshes: tuple[str, ...] = ()
 
 
@@ -79,6 +83,7 @@ def candidates(gearset) -> tuple[Candidate, ...]:
                     fault_hz=frequencies[group.name],
                     interval_s=t.interval_s,
                     period_s=t.period_s,
+                    impulse_interval_s=t.impulse_interval_s,
                     meshes=t.meshes,
                 )
             )

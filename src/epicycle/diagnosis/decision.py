@@ -21,9 +21,11 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
 3. **Which gear?** Gears whose fault frequencies the envelope cannot tell apart (the
    p2s and p2r planets of li2017 share 8.667 Hz) are told apart by the interval between
    the two impulses of a pair: the candidate whose damaged-tooth interval (eqs. 12–17)
-   matches the measured one. The impulses mark where the damaged tooth's single-contact
-   gap is, up to about 0.3 of a mesh period from the pitch point the interval is defined
-   at: that is the model tolerance. An interval more than
+   matches the measured one. The impulses mark where the damaged tooth would come into
+   contact, so the interval compared is the one between the contact starts
+   (``impulse_interval_s``: the paper's pitch-point interval corrected by the two meshes'
+   contact lead, up to 0.28 mesh periods); it matches simulated signals to 0.03 mesh
+   periods, and 0.15 mesh periods is the model tolerance. An interval more than
    ``INTERVAL_MATCH_SIGMAS`` from every candidate leaves the gear open (the stage is still
    named) rather than naming the nearest.
 
@@ -56,7 +58,7 @@ BASELINE_GAIN = 2.0
 SIDEBAND_PRESENT_DB = 8.0
 SIDEBAND_MARGIN_DB = 3.0
 SIDEBAND_CONTRADICTION = 0.6
-INTERVAL_TOLERANCE_MESH_PERIODS = 0.3
+INTERVAL_TOLERANCE_MESH_PERIODS = 0.15
 INTERVAL_MATCH_SIGMAS = 3.0
 
 
@@ -221,7 +223,7 @@ def _interval_likelihoods(pairs: ImpulsePairs, group: list[Candidate], gearset) 
     out = {}
     for c in group:
         sigma = math.hypot(pairs.interval_std_s, _interval_tolerance_s(c, gearset))
-        out[c.member] = math.exp(-0.5 * ((pairs.interval_s - c.interval_s) / sigma) ** 2)
+        out[c.member] = math.exp(-0.5 * ((pairs.interval_s - c.impulse_interval_s) / sigma) ** 2)
     return out
 
 
@@ -503,7 +505,9 @@ def _member(
     score = (fit / total if total > 0 else 0.0) * min(1.0, fit / math.exp(-0.5 * 2.0**2))
     score *= 1.0 if period_ok else 0.5
     expected = ", ".join(
-        f"{c.member} {1e3 * c.interval_s:.1f} ms ({' → '.join(c.meshes)})" for c in planets
+        f"{c.member} {1e3 * c.impulse_interval_s:.1f} ms ({' → '.join(c.meshes)}; "
+        f"{1e3 * c.interval_s:.1f} ms between the pitch points)"
+        for c in planets
     )
     matched = fit > math.exp(-0.5 * INTERVAL_MATCH_SIGMAS**2) and period_ok
     verdict = (
@@ -522,7 +526,7 @@ def _member(
             f"{1e3 * chosen.period_s:.2f} ms) with {1e3 * pairs.interval_s:.2f} ± "
             f"{1e3 * pairs.interval_std_s:.2f} ms between the two impulses; expected "
             f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen, gearset):.1f} ms "
-            f"(0.3 mesh period){verdict}",
+            f"(0.15 mesh period){verdict}",
             supports=matched,
             score=min(1.0, score),
         )

@@ -190,7 +190,7 @@ def widest_useful_level(fs: float, found: dict[str, Candidate]) -> int:
     of the shortest damaged-tooth interval. At level k the bands are fs/2^(k+1) wide.
     """
     need = 2.0 * (COMB_HARMONICS + 0.5) * max(c.fault_hz for c in found.values())
-    intervals = [c.interval_s for c in found.values() if c.interval_s]
+    intervals = [c.impulse_interval_s for c in found.values() if c.impulse_interval_s]
     if intervals:
         need = max(need, 4.0 / min(intervals))
     return max(1, math.floor(math.log2(fs / (2.0 * need))))

@@ -226,11 +226,11 @@ def plot_impulse_pairs(diagnosis):
             fontsize=9,
         )
         expected = "\n".join(
-            f"{c.member}: {1e3 * c.interval_s:.1f} ms in {1e3 * c.period_s:.1f} ms"
+            f"{c.member}: {1e3 * c.impulse_interval_s:.1f} ms in {1e3 * c.period_s:.1f} ms"
             for c in f.candidates.values()
             if c.interval_s is not None
         )
-        ax.text(0.995, 0.97, f"damaged-tooth intervals\n{expected}", transform=ax.transAxes,
+        ax.text(0.995, 0.97, f"expected impulse intervals\n{expected}", transform=ax.transAxes,
                 fontsize=7, va="top", ha="right",
                 bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})  # fmt: skip
     ax.set_xlabel("time (s)")

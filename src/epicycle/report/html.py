@@ -55,7 +55,11 @@ def _candidate_rows(diagnosis) -> str:
     rows = []
     for member, comb in diagnosis.features.combs.items():
         c = diagnosis.features.candidates[member]
-        interval = "—" if c.interval_s is None else f"{1e3 * c.interval_s:.1f}"
+        interval = (
+            "—"
+            if c.interval_s is None
+            else f"{1e3 * c.impulse_interval_s:.1f} ({1e3 * c.interval_s:.1f})"
+        )
         chosen = ' class="chosen"' if member == diagnosis.member else ""
         rows.append(
             f"<tr{chosen}><td>{html.escape(member)}</td><td>{c.kind}</td>"
