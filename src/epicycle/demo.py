@@ -36,6 +36,15 @@ class DemoCase:
     diagnosis: Diagnosis
     record_path: Path
     report_path: Path
+    expected_interval_s: float | None = None
+
+    @property
+    def interval_text(self) -> str:
+        """Measured impulse interval and the expected one (ms), e.g. "34.6 (34.6)"."""
+        pairs = self.diagnosis.pairs
+        if pairs is None or self.expected_interval_s is None:
+            return "—"
+        return f"{1e3 * pairs.interval_s:.1f} ({1e3 * self.expected_interval_s:.1f})"
 
     @property
     def correct(self) -> bool:
@@ -126,7 +135,8 @@ def run_demo(
         x, path = records[name]
         result = diagnose(x, fs_hz, gearset, baseline=None if spec is None else healthy)
         page = write_report(result, out / name, overwrite=overwrite)
-        results.append(DemoCase(name, spec, group, result, path, page))
+        expected = gearset.planet_fault_timing[group].impulse_interval_s if group else None
+        results.append(DemoCase(name, spec, group, result, path, page, expected))
         done += 1
     tell("done")
     _write_summary(out, results, gearset, duration_s, snr_db)
@@ -152,21 +162,11 @@ def _write_summary(out: Path, results: list[DemoCase], gearset, duration_s, snr_
     rows = []
     for c in results:
         d = c.diagnosis
-        pairs = d.pairs
-        expected = gearset.planet_fault_timing.get(c.expected_member) if c.expected_member else None
-        interval = (
-            "—"
-            if pairs is None or expected is None
-            else (
-                f"{1e3 * pairs.interval_s:.1f} ms "
-                f"({1e3 * expected.impulse_interval_s:.1f} ms expected)"
-            )
-        )
         rows.append(
             f'<tr><td><a href="{c.name}/index.html">{html.escape(c.name)}</a></td>'
             f"<td>{html.escape(c.fault or 'none')}</td><td>{d.verdict}</td>"
             f"<td>{d.stage or '—'}</td><td>{d.member or '—'}</td><td>{d.confidence:.2f}</td>"
-            f"<td>{interval}</td><td>{'✔' if c.correct else '✘'}</td></tr>"
+            f"<td>{c.interval_text}</td><td>{'✔' if c.correct else '✘'}</td></tr>"
         )
     noise = "no noise" if snr_db is None else f"SNR {snr_db:g} dB"
     title = f"epicycle demo — {html.escape(gearset.name)}"
@@ -178,7 +178,7 @@ th{{background:#f3f3f3}}</style></head><body>
 <h1>{title}</h1>
 <p>Simulated {duration_s:g} s records ({noise}), each diagnosed against the healthy one.</p>
 <table id="cases"><tr><th>case</th><th>fault</th><th>verdict</th><th>stage</th><th>gear</th>
-<th>confidence</th><th>impulse interval</th><th>right?</th></tr>
+<th>confidence</th><th>impulse interval, ms (expected)</th><th>right?</th></tr>
 {chr(10).join(rows)}
 </table></body></html>
 """

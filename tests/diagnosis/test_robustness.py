@@ -40,9 +40,7 @@ def test_gears_without_impulse_pairs_sharing_a_frequency_are_left_open(records, 
     result = diagnose(response.channel("rot_acc:r"), response.fs_hz, gearsets["paper"])
     found = result.features.candidates
     findings = []
-    member, score = _member(
-        result.features, [found["s1"], found["s2"]], gearsets["paper"], findings
-    )
+    member, score = _member(result.features, [found["s1"], found["s2"]], findings)
     assert member is None and score == pytest.approx(0.5)
     assert "left open" in findings[-1].statement
 

@@ -137,3 +137,15 @@ def test_find_peaks_at_ignores_flank_of_neighbour():
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_the_ses_of_a_computed_envelope_is_the_ses_of_the_signal():
+    from epicycle.signal import squared_envelope_spectrum_of
+
+    rng = np.random.default_rng(4)
+    x = rng.normal(size=4096) * (1 + 0.5 * np.cos(2 * np.pi * 37 * np.arange(4096) / FS))
+    band = (500.0, 1500.0)
+    direct = squared_envelope_spectrum(x, FS, band=band)
+    reused = squared_envelope_spectrum_of(envelope(x, FS, band=band), FS)
+    np.testing.assert_array_equal(direct[0], reused[0])
+    np.testing.assert_allclose(direct[1], reused[1], rtol=0, atol=1e-15 * direct[1].max())

@@ -214,15 +214,14 @@ def _same_frequency(a: Candidate, b: Candidate, resolution_hz: float) -> bool:
     return abs(a.fault_hz - b.fault_hz) < resolution_hz
 
 
-def _interval_tolerance_s(candidate: Candidate, gearset) -> float:
-    mesh_hz = gearset.kinematics.stages[candidate.stages[0]].mesh_frequency_hz
-    return INTERVAL_TOLERANCE_MESH_PERIODS / mesh_hz
+def _interval_tolerance_s(candidate: Candidate) -> float:
+    return INTERVAL_TOLERANCE_MESH_PERIODS / candidate.mesh_hz[0]
 
 
-def _interval_likelihoods(pairs: ImpulsePairs, group: list[Candidate], gearset) -> dict[str, float]:
+def _interval_likelihoods(pairs: ImpulsePairs, group: list[Candidate]) -> dict[str, float]:
     out = {}
     for c in group:
-        sigma = math.hypot(pairs.interval_std_s, _interval_tolerance_s(c, gearset))
+        sigma = math.hypot(pairs.interval_std_s, _interval_tolerance_s(c))
         out[c.member] = math.exp(-0.5 * ((pairs.interval_s - c.impulse_interval_s) / sigma) ** 2)
     return out
 
@@ -374,12 +373,11 @@ def decide(
     )
 
     stage_score *= _sideband_evidence(features, group, baseline, findings)
-    member, member_score = _member(features, group, gearset, findings)
+    member, member_score = _member(features, group, findings)
     if member is not None:
         chosen = features.candidates[member]
         stage = chosen.stages[0] if len(chosen.stages) == 1 else None
-    planets = [c for c in group if c.kind == "planet"]
-    pairs, note = features.pairs_for(planets[0].member) if planets else (None, "")
+    pairs, note = _group_pairs(features, group)
     return Diagnosis(
         verdict="damaged",
         stage=stage,
@@ -454,12 +452,19 @@ def _sideband_evidence(
     return 1.0
 
 
+def _group_pairs(features: Features, group: list[Candidate]) -> tuple[ImpulsePairs | None, str]:
+    """The impulse pairs searched for around the group's planet period (one period: the
+    group shares a fault frequency)."""
+    planets = [c for c in group if c.kind == "planet"]
+    return features.pairs_for(planets[0].member) if planets else (None, "")
+
+
 def _member(
-    features: Features, group: list[Candidate], gearset, findings: list[Finding]
+    features: Features, group: list[Candidate], findings: list[Finding]
 ) -> tuple[str | None, float]:
     """Which gear of a group with one fault frequency: by the impulse-pair interval."""
     planets = [c for c in group if c.kind == "planet"]
-    pairs, note = features.pairs_for(planets[0].member) if planets else (None, "")
+    pairs, note = _group_pairs(features, group)
     if len(group) == 1 and not planets:
         return group[0].member, 1.0
     if not planets:
@@ -494,7 +499,7 @@ def _member(
             )
         )
         return None, 1.0 / len(group)
-    likelihood = _interval_likelihoods(pairs, planets, gearset)
+    likelihood = _interval_likelihoods(pairs, planets)
     member = max(likelihood, key=likelihood.__getitem__)
     total = sum(likelihood.values())
     chosen = features.candidates[member]
@@ -525,7 +530,7 @@ def _member(
             f"{1e3 * pairs.period_std_s:.2f} ms (planet period of {member}: "
             f"{1e3 * chosen.period_s:.2f} ms) with {1e3 * pairs.interval_s:.2f} ± "
             f"{1e3 * pairs.interval_std_s:.2f} ms between the two impulses; expected "
-            f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen, gearset):.1f} ms "
+            f"{expected}; tolerance ±{1e3 * _interval_tolerance_s(chosen):.1f} ms "
             f"(0.15 mesh period){verdict}",
             supports=matched,
             score=min(1.0, score),

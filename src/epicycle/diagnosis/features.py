@@ -23,7 +23,7 @@ from epicycle.diagnosis.candidates import (
     healthy_envelope_lines_hz,
     shaft_order_lines_hz,
 )
-from epicycle.signal.envelope import envelope, find_peaks_at, squared_envelope_spectrum
+from epicycle.signal.envelope import envelope, find_peaks_at, squared_envelope_spectrum_of
 from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs
 from epicycle.signal.kurtogram import Kurtogram, fast_kurtogram
 from epicycle.signal.spectrum import SidebandEnergy, amplitude_spectrum, sideband_energy
@@ -347,7 +347,7 @@ def extract_features(
     lap("kurtogram")
     band = _envelope_band(kurtogram, fs)
     env = envelope(x, fs, band=band)
-    ses_hz, ses = squared_envelope_spectrum(x, fs, band=band)
+    ses_hz, ses = squared_envelope_spectrum_of(env, fs)
     lap("envelope")
     resolution = fs / x.size
     top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found.values())

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from epicycle.dynamics.sensors import default_channel
+from epicycle.optional import load_h5py
 
 __all__ = ["SUFFIXES", "save_response"]
 
@@ -37,10 +38,7 @@ def save_response(
         np.savetxt(path, table, delimiter=",", header=",".join(["time_s", *names]),
                    comments="", fmt="%.10g")  # fmt: skip
         return path
-    try:
-        import h5py
-    except ImportError:  # pragma: no cover - depends on the installation
-        raise ImportError("HDF5 output needs h5py: pip install 'epicycle[io]'") from None
+    h5py = load_h5py("HDF5 output files")
     with h5py.File(path, "w") as f:
         f.create_dataset("time_s", data=response.time_s)
         if states:

@@ -1,7 +1,13 @@
 """Signal input and processing for fault detection: reading recorded signals, fast kurtogram,
 envelope analysis, impulse pairs."""
 
-from epicycle.signal.envelope import PeakCheck, envelope, find_peaks_at, squared_envelope_spectrum
+from epicycle.signal.envelope import (
+    PeakCheck,
+    envelope,
+    find_peaks_at,
+    squared_envelope_spectrum,
+    squared_envelope_spectrum_of,
+)
 from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs, impulse_times
 from epicycle.signal.io import (
     SUPPORTED_SUFFIXES,
@@ -66,6 +72,7 @@ __all__ = [
     "sideband_frequencies",
     "spectral_kurtosis_value",
     "squared_envelope_spectrum",
+    "squared_envelope_spectrum_of",
     "tacho_pulse_times",
     "time_synchronous_average",
 ]

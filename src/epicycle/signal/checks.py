@@ -4,7 +4,19 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["check_fs"]
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["MIN_SAMPLES", "SignalInputError", "check_fs", "check_samples"]
+
+MIN_SAMPLES = 16
+"""Fewest samples a signal may have: below this no spectrum or kurtogram means anything."""
+
+_FLAT_RELATIVE = 1e-12  # peak-to-peak below this fraction of the magnitude is rounding noise
+
+
+class SignalInputError(ValueError):
+    """A signal file or array that cannot be used, with a message saying why and what is valid."""
 
 
 def check_fs(fs: object) -> float:
@@ -16,3 +28,62 @@ def check_fs(fs: object) -> float:
     if not math.isfinite(value) or value <= 0:
         raise ValueError(f"fs must be a positive finite number, got {fs!r}")
     return value
+
+
+def check_samples(x: ArrayLike, fs: float) -> tuple[NDArray[np.float64], float]:
+    """``x`` as a 1-D float64 array and ``fs`` as a float, if both are usable.
+
+    Parameters
+    ----------
+    x
+        The samples: 1-D, real, at least :data:`MIN_SAMPLES` of them, all finite and not
+        constant.
+    fs
+        Sampling frequency (Hz): finite and positive.
+
+    Raises
+    ------
+    SignalInputError
+        Naming the problem: wrong shape or type, too few samples, how many samples are
+        NaN or infinite and the first one's index, a constant signal, or a bad ``fs``.
+    """
+    try:
+        fs_hz = check_fs(fs)
+    except ValueError as exc:
+        raise SignalInputError(str(exc)) from None
+    arr = np.asarray(x)
+    if arr.ndim != 1:
+        raise SignalInputError(f"a signal must be 1-D, got an array of shape {arr.shape}")
+    if arr.dtype.kind not in "iuf":
+        kind = "complex" if arr.dtype.kind == "c" else "non-numeric"
+        raise SignalInputError(f"a signal must be real numbers, got {kind} values ({arr.dtype})")
+    if arr.size < MIN_SAMPLES:
+        raise SignalInputError(
+            f"a signal needs at least {MIN_SAMPLES} samples, got {arr.size}"
+            if arr.size
+            else "the signal is empty"
+        )
+    samples = np.asarray(arr, dtype=np.float64)
+    _check_finite(samples)
+    _check_varies(samples)
+    return samples, fs_hz
+
+
+def _check_finite(x: NDArray[np.float64]) -> None:
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        raise SignalInputError(
+            f"{bad.size} of {x.size} samples are NaN or infinite, the first at index {bad[0]}"
+        )
+
+
+def _check_varies(x: NDArray[np.float64]) -> None:
+    span = float(np.ptp(x))
+    magnitude = float(np.max(np.abs(x)))
+    if span == 0.0:
+        raise SignalInputError(f"the signal is constant: every sample is {x[0]:g}")
+    if span <= _FLAT_RELATIVE * magnitude:
+        raise SignalInputError(
+            f"the signal is constant to rounding: peak-to-peak {span:g} is below "
+            f"{_FLAT_RELATIVE:g} of its magnitude {magnitude:g}"
+        )

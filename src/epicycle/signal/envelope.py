@@ -14,7 +14,13 @@ from scipy.signal import butter, get_window, hilbert, sosfiltfilt
 
 from epicycle.signal.checks import check_fs
 
-__all__ = ["PeakCheck", "envelope", "find_peaks_at", "squared_envelope_spectrum"]
+__all__ = [
+    "PeakCheck",
+    "envelope",
+    "find_peaks_at",
+    "squared_envelope_spectrum",
+    "squared_envelope_spectrum_of",
+]
 
 _BUTTER_ORDER = 4
 
@@ -140,8 +146,20 @@ def squared_envelope_spectrum(
     """
     fs_ = _check_fs(fs, required=True)
     assert fs_ is not None
-    env = envelope(x, fs_, band=band, axis=axis)
-    sq = env**2
+    return squared_envelope_spectrum_of(
+        envelope(x, fs_, band=band, axis=axis), fs_, window=window, axis=axis
+    )
+
+
+def squared_envelope_spectrum_of(
+    env: ArrayLike, fs: float, *, window: str | None = "hann", axis: int = -1
+) -> tuple[NDArray, NDArray]:
+    """The squared envelope spectrum of an envelope already computed (by :func:`envelope`),
+    scaled as :func:`squared_envelope_spectrum`, which is this applied to
+    ``envelope(x, fs, band=band)``."""
+    fs_ = _check_fs(fs, required=True)
+    assert fs_ is not None
+    sq = np.asarray(env, dtype=float) ** 2
     sq = sq - sq.mean(axis=axis, keepdims=True)
     n = sq.shape[axis]
     w = np.ones(n) if window is None else get_window(window, n, fftbins=True)

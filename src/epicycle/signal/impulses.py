@@ -27,7 +27,7 @@ import numpy as np
 import scipy.signal
 from numpy.typing import ArrayLike, NDArray
 
-from epicycle.signal.checks import check_fs
+from epicycle.signal.checks import check_samples
 
 __all__ = ["ImpulsePairs", "find_impulse_pairs", "impulse_times"]
 
@@ -70,18 +70,6 @@ class ImpulsePairs:
         return self.period_s - self.interval_s
 
 
-def _as_signal(x: ArrayLike, fs: float) -> NDArray[np.float64]:
-    data = np.asarray(x, dtype=float)
-    if data.ndim != 1 or data.size < 16:
-        raise ValueError(f"need a one-dimensional signal of at least 16 samples, got {data.shape}")
-    if not np.all(np.isfinite(data)):
-        raise ValueError("the signal holds NaN or infinite samples")
-    check_fs(fs)
-    if np.ptp(data) == 0:
-        raise ValueError("the signal is constant: it has no impulses")
-    return data
-
-
 def impulse_times(
     envelope: ArrayLike, fs: float, *, threshold: float = 6.0, min_separation_s: float = 0.004
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -91,7 +79,7 @@ def impulse_times(
     robust floor that the impulses themselves hardly move), at least
     ``min_separation_s`` from a higher one.
     """
-    env = _as_signal(envelope, fs)
+    env, fs = check_samples(envelope, fs)
     median = float(np.median(env))
     mad = float(np.median(np.abs(env - median))) or float(np.std(env))
     distance = max(1, round(min_separation_s * fs))
@@ -150,7 +138,7 @@ def find_impulse_pairs(
     ValueError
         For bad input, a record shorter than three periods, or fewer than four impulses.
     """
-    env = _as_signal(envelope, fs)
+    env, fs = check_samples(envelope, fs)
     low, high = (float(v) for v in period_range_s)
     if not (0 < low < high):
         raise ValueError(

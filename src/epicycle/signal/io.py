@@ -39,7 +39,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from epicycle.signal.checks import check_fs
+from epicycle.optional import load_h5py
+from epicycle.signal.checks import MIN_SAMPLES, SignalInputError, check_fs, check_samples
 
 __all__ = [
     "MIN_SAMPLES",
@@ -51,10 +52,6 @@ __all__ = [
     "read_signal",
 ]
 
-MIN_SAMPLES = 16
-"""Fewest samples a signal may have: below this no spectrum or kurtogram means anything."""
-
-_FLAT_RELATIVE = 1e-12  # peak-to-peak below this fraction of the magnitude is rounding noise
 _FS_AGREEMENT = 1e-6  # relative difference between two fs values still taken as the same
 _TIME_STEP_SPREAD = 1e-2  # time steps this far (relative) from the median mean non-uniform
 _TIME_COLUMN = re.compile(r"(t|time)(_s|\s*\[s\]|\s*\(s\))?", re.IGNORECASE)
@@ -73,10 +70,6 @@ _DAMAGED_FILE_ERRORS = (ValueError, OSError, EOFError, KeyError, IndexError, Typ
                         ZeroDivisionError, RuntimeError, UnboundLocalError, SyntaxError,
                         struct.error, tokenize.TokenError)  # fmt: skip
 _TEXT_DELIMITERS = ("\t", ";", ",")  # tried in this order; whitespace is the fallback
-
-
-class SignalInputError(ValueError):
-    """A signal file or array that cannot be used, with a message saying why and what is valid."""
 
 
 @dataclass(frozen=True)
@@ -185,65 +178,6 @@ def list_channels(path: str | Path) -> list[str]:
     """
     path = Path(path)
     return _format_of(path).channels(path)
-
-
-def check_samples(x: ArrayLike, fs: float) -> tuple[NDArray[np.float64], float]:
-    """``x`` as a 1-D float64 array and ``fs`` as a float, if both are usable.
-
-    Parameters
-    ----------
-    x
-        The samples: 1-D, real, at least :data:`MIN_SAMPLES` of them, all finite and not
-        constant.
-    fs
-        Sampling frequency (Hz): finite and positive.
-
-    Raises
-    ------
-    SignalInputError
-        Naming the problem: wrong shape or type, too few samples, how many samples are
-        NaN or infinite and the first one's index, a constant signal, or a bad ``fs``.
-    """
-    try:
-        fs_hz = check_fs(fs)
-    except ValueError as exc:
-        raise SignalInputError(str(exc)) from None
-    arr = np.asarray(x)
-    if arr.ndim != 1:
-        raise SignalInputError(f"a signal must be 1-D, got an array of shape {arr.shape}")
-    if arr.dtype.kind not in "iuf":
-        kind = "complex" if arr.dtype.kind == "c" else "non-numeric"
-        raise SignalInputError(f"a signal must be real numbers, got {kind} values ({arr.dtype})")
-    if arr.size < MIN_SAMPLES:
-        raise SignalInputError(
-            f"a signal needs at least {MIN_SAMPLES} samples, got {arr.size}"
-            if arr.size
-            else "the signal is empty"
-        )
-    samples = np.asarray(arr, dtype=np.float64)
-    _check_finite(samples)
-    _check_varies(samples)
-    return samples, fs_hz
-
-
-def _check_finite(x: NDArray[np.float64]) -> None:
-    bad = np.flatnonzero(~np.isfinite(x))
-    if bad.size:
-        raise SignalInputError(
-            f"{bad.size} of {x.size} samples are NaN or infinite, the first at index {bad[0]}"
-        )
-
-
-def _check_varies(x: NDArray[np.float64]) -> None:
-    span = float(np.ptp(x))
-    magnitude = float(np.max(np.abs(x)))
-    if span == 0.0:
-        raise SignalInputError(f"the signal is constant: every sample is {x[0]:g}")
-    if span <= _FLAT_RELATIVE * magnitude:
-        raise SignalInputError(
-            f"the signal is constant to rounding: peak-to-peak {span:g} is below "
-            f"{_FLAT_RELATIVE:g} of its magnitude {magnitude:g}"
-        )
 
 
 # ------------------------------------------------------------------- shared resolution
@@ -730,11 +664,7 @@ def _load_mat73(path: Path) -> _MatContents:
 
 
 def _import_h5py():
-    try:
-        import h5py
-    except ImportError:  # pragma: no cover - depends on the installation
-        raise ImportError("reading HDF5 needs h5py: pip install 'epicycle[io]'") from None
-    return h5py
+    return load_h5py("HDF5 and MATLAB v7.3 recordings")
 
 
 def _hdf5_channels(path: Path) -> list[str]:

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from epicycle import __version__
+from epicycle.optional import load_h5py
 
 if TYPE_CHECKING:
     from epicycle.stiffness.tvms import MeshStiffness
@@ -45,10 +46,7 @@ def save_mesh_stiffness(result: MeshStiffness, path: Path) -> Path:
         data = np.column_stack([result.time_s, result.stiffness.T])
         np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9g")
         return path
-    try:
-        import h5py
-    except ImportError:  # pragma: no cover - depends on the installation
-        raise ImportError("HDF5 output needs h5py: pip install 'epicycle[io]'") from None
+    h5py = load_h5py("HDF5 output files")
     with h5py.File(path, "w") as f:
         f.create_dataset("time_s", data=result.time_s)
         ds = f.create_dataset("stiffness", data=result.stiffness, compression="gzip")
