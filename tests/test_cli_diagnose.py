@@ -126,3 +126,9 @@ def test_an_unwritable_report_directory_is_an_error_not_a_traceback(saved, tmp_p
     result = runner.invoke(app, ["diagnose", str(saved["p1"]), "--report", str(blocker / "r")])
     assert result.exit_code == 2
     assert "cannot write the report" in result.output
+
+
+def test_demo_refuses_a_bad_noise_level(tmp_path):
+    result = runner.invoke(app, ["demo", "--out", str(tmp_path / "d"), "--snr", "nan"])
+    assert result.exit_code == 2
+    assert "noise_snr_db must be a finite number" in result.output

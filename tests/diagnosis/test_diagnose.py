@@ -121,7 +121,8 @@ def test_a_record_of_just_the_required_length_keeps_the_stages_apart(records, ge
     x = response.channel("rot_acc:r")[: round(need * response.fs_hz) + 1]
     result = diagnose(x, response.fs_hz, gs)
     assert (result.stage, result.member) == (STAGE[case], case)
-    assert "p1" not in result.findings[2].statement or case == "p1"
+    other_stage = {"p1": "p2", "p2r": "p1"}[case]
+    assert other_stage not in result.findings[2].statement
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -151,3 +152,18 @@ def test_other_sensors_give_the_same_diagnosis(records, gearsets, channel, case)
     result = diagnose(x, response.fs_hz, gearsets["paper"])
     expected = ("healthy", None, None) if case == "healthy" else ("damaged", STAGE[case], case)
     assert (result.verdict, result.stage, result.member) == expected
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "says"),
+    [
+        ({"nlevel": 0}, "nlevel must be a whole number"),
+        ({"nlevel": 2.5}, "nlevel must be a whole number"),
+        ({"tacho": np.zeros(30000), "pulses_per_rev": 0}, "pulses_per_rev must be a positive"),
+        ({"baseline": np.zeros(10)}, "baseline: a signal needs at least 16 samples"),
+    ],
+)
+def test_bad_options_are_refused_with_the_reason(li2017, kwargs, says):
+    x = np.random.default_rng(0).normal(size=30000)
+    with pytest.raises(DiagnosisError, match=says):
+        diagnose(x, 5120.0, li2017, **kwargs)

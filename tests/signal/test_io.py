@@ -490,8 +490,9 @@ def test_a_file_that_is_not_wav_is_reported(tmp_path):
 # ----------------------------------------------------------------------------------- MATLAB
 
 
-@pytest.mark.skipif(not VOIE1.exists(), reason="the shared VOIE1.mat recording is not here")
 def test_the_voie1_recording_reads_its_only_variable_and_needs_fs():
+    if not VOIE1.exists():
+        pytest.fail(f"Antoni's test signal is expected at {VOIE1} (shared/ beside the repo)")
     assert list_channels(VOIE1) == ["v1"]
     with pytest.raises(
         SignalInputError, match=r"no sampling-frequency variable .*--fs is required"

@@ -155,6 +155,7 @@ def demo(
 
     from epicycle.demo import run_demo
     from epicycle.diagnosis import DiagnosisError
+    from epicycle.dynamics.integrate import SimulationError
     from epicycle.report import ReportExistsError
 
     gs = resolve_gearset(gearset, preset)
@@ -166,24 +167,19 @@ def demo(
                 progress=lambda message, done: bar.update(task, completed=done,
                                                           description=message),
             )  # fmt: skip
-    except (ReportExistsError, DiagnosisError) as exc:
+    except (ReportExistsError, DiagnosisError, SimulationError) as exc:
         raise fail(str(exc)) from None
     except OSError as exc:
         raise fail(f"cannot write the demo into {out}: {exc.strerror or exc}") from None
     table = Table(title=f"{gs.name}: simulated records diagnosed ({out}/index.html)")
     for col in ("case", "fault", "verdict", "stage", "gear", "conf.", "interval ms", "right"):
         table.add_column(col)
-    timing = gs.planet_fault_timing
     for case in cases:
         d = case.diagnosis
-        pairs = d.pairs
-        interval = "—"
-        if case.expected_member and pairs is not None:
-            expected = timing[case.expected_member].impulse_interval_s
-            interval = f"{1e3 * pairs.interval_s:.1f} ({1e3 * expected:.1f})"
         table.add_row(
             case.name, case.fault or "none", d.verdict, d.stage or "—", d.member or "—",
-            f"{d.confidence:.2f}", interval, "[green]✔[/]" if case.correct else "[red]✘[/]",
+            f"{d.confidence:.2f}", case.interval_text,
+            "[green]✔[/]" if case.correct else "[red]✘[/]",
         )  # fmt: skip
     table.caption = "interval: measured (expected from the geometry)"
     console = Console()

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 from epicycle.diagnosis.candidates import candidates
 from epicycle.diagnosis.decision import Diagnosis, Finding, decide
 from epicycle.diagnosis.features import SIDEBAND_HARMONICS, SIDEBAND_ORDERS, extract_features
-from epicycle.signal.io import SignalInputError, check_samples
+from epicycle.signal.checks import SignalInputError, check_samples
 from epicycle.signal.tsa import order_track, tacho_pulse_times
 
 __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
@@ -158,6 +158,10 @@ def diagnose(
         gear set's fault frequencies (the message gives the length needed), ``fs`` below
         twice the highest mesh harmonic examined, or a tacho without enough pulses.
     """
+    if isinstance(nlevel, bool) or not isinstance(nlevel, int) or nlevel < 1:
+        raise DiagnosisError(
+            f"nlevel must be a whole number of kurtogram levels >= 1, got {nlevel!r}"
+        )
     arr, fs_rec, tracked_set, notes = _prepared(x, fs, gearset, tacho, pulses_per_rev, "record")
     base = None
     if baseline is not None:
