@@ -81,6 +81,22 @@ def test_rotations_agree_with_solve_ivp_radau(li2017, model):
     assert _rms_rel(radau.channel("rot_acc:r"), ours.channel("rot_acc:r")) < 0.05
 
 
+def test_the_single_precision_product_rounds_far_below_the_discretisation_error(li2017, model):
+    # The default ("mixed") rounds the dense product and the output filter to single
+    # precision. A healthy set vibrates least against its static load, so it shows the
+    # rounding most: it stays under 1e-4 of the signal, a twentieth of what halving the
+    # step changes (~0.2 %).
+    mixed = simulate(li2017, 0.05, model=model, settle_s=0.02)
+    double = simulate(li2017, 0.05, model=model, settle_s=0.02, precision="double")
+    halved = simulate(li2017, 0.05, model=model, settle_s=0.02, precision="double",
+                      step_s=double.solver["step_s"] / 2)  # fmt: skip
+    assert (mixed.solver["precision"], double.solver["precision"]) == ("mixed", "double")
+    for channel in ("rot_acc:r", "rot_acc:s1", "disp:c.theta"):
+        rounding = _rms_rel(double.channel(channel), mixed.channel(channel))
+        assert rounding < 1e-4
+        assert rounding < _rms_rel(halved.channel(channel), double.channel(channel)) / 20
+
+
 def test_no_drift_of_the_rigid_body_rotation(li2017, model):
     response = simulate(li2017, 0.2, model=model)
     phi = rigid_body_mode(model)
@@ -108,6 +124,7 @@ def test_an_unstable_step_is_refused(li2017, model):
         ({"method": "Euler"}, "method must be 'fox-goodwin', 'explicit' or one of BDF, Radau"),
         ({"settle_s": -0.1}, "settle_s must be 0 or more"),
         ({"time_origin": "fault"}, "needs at least one fault"),
+        ({"precision": "half"}, "precision must be one of 'mixed', 'double'"),
     ],
 )
 def test_bad_requests_are_refused(li2017, model, kwargs, says):

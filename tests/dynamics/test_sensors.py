@@ -39,14 +39,15 @@ def exact(li2017):
     """A damaged-planet run from static equilibrium, accelerations as point samples (so
     they belong to the same instant as the displacements and velocities). It starts in
     the single-contact gap of the missing tooth, where the planets share the load
-    unequally."""
+    unequally. In double precision, because the test compares two sides of an identity to
+    1e-9 (the default mixed precision holds it to ~1e-6)."""
     fault = parse_fault("missing_tooth:p2r_1", li2017)
     start = (
         resolve_time_origin(li2017, [fault], "fault")
         + 0.7 * li2017.kinematics.stages["2"].mesh_period_s
     )
     return simulate(li2017, 0.02, faults=[fault], settle_s=0.0, time_origin=start,
-                    anti_alias=False)  # fmt: skip
+                    anti_alias=False, precision="double")  # fmt: skip
 
 
 @pytest.fixture(scope="module")

@@ -45,7 +45,7 @@ from epicycle.stiffness.tvms import resolve_time_origin
 __all__ = ["SimulationError", "StepChoice", "choose_step", "rigid_body_mode", "simulate"]
 
 #: Fraction of the stability limit used as the step.
-STEP_SAFETY = 0.8
+STEP_SAFETY = 0.9
 #: The compiled schemes and their Newmark β (γ = ½ for both).
 COMPILED_METHODS = {"fox-goodwin": 1.0 / 12.0, "explicit": 0.0}
 SCHEME_NAMES = {
@@ -58,6 +58,9 @@ STABILITY_SAMPLES = 8
 #: The output filter's cut-off as a fraction of the output sampling frequency.
 FILTER_CUTOFF = 0.42
 SOLVE_IVP_METHODS = ("BDF", "Radau", "LSODA")
+#: Precision of the compiled schemes' dense product and output filter (the state, the
+#: mesh forces and every sum of them are double throughout; see :func:`simulate`).
+PRECISIONS = {"mixed": np.float32, "double": np.float64}
 
 
 class SimulationError(RuntimeError):
@@ -115,7 +118,12 @@ def _rigid_body_mode(model: GearSetModel) -> NDArray[np.float64] | None:
 
 def static_state(model: GearSetModel, t: float, rigid: NDArray[np.float64] | None):
     """Static deflection under load with the stiffness at time ``t``."""
-    k = model.stiffness_matrix(t)
+    return _static_deflection(model, model.stiffness_matrix(t), rigid)
+
+
+def _static_deflection(model: GearSetModel, k: NDArray[np.float64],
+                       rigid: NDArray[np.float64] | None) -> NDArray[np.float64]:  # fmt: skip
+    """The solution of K q = F (stiffness ``k``) with no rigid-body component."""
     f = model.force_vector()
     if rigid is None:
         return np.linalg.solve(k, f)
@@ -264,10 +272,11 @@ def _shared_lookups(model: GearSetModel) -> NDArray[np.int64]:
     return same
 
 
-def _mesh_rows(model: GearSetModel) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+def _mesh_rows(model: GearSetModel) -> tuple[NDArray[np.uint64], NDArray[np.float64]]:
     g = model.mesh_gradients
     width = max(int(np.count_nonzero(row)) for row in g)
-    idx = np.zeros((g.shape[0], width), dtype=np.int64)
+    # unsigned, so that the compiled gathers need no test for negative indices
+    idx = np.zeros((g.shape[0], width), dtype=np.uint64)
     val = np.zeros((g.shape[0], width))
     for i, row in enumerate(g):
         nz = np.flatnonzero(row)
@@ -296,6 +305,7 @@ def simulate(
     noise_snr_db: float | None = None,
     seed: int = 0,
     speed_ripple: tuple[float, float] | None = None,
+    precision: str = "mixed",
 ) -> Response:
     """Simulate the gear set's vibration.
 
@@ -344,6 +354,14 @@ def simulate(
         timing of every mesh (frequency modulation of the mesh and fault frequencies); the
         small inertia torques of the speed change are left out. ε below 0.2, f below a
         tenth of the lowest mesh frequency.
+    precision
+        Of the compiled schemes' one dense product per step and of the output filter:
+        ``"mixed"`` (the default) runs both in single precision, ``"double"`` in double.
+        The state, its update and the mesh forces are double either way, and so is the
+        stability of the step. On a CPU that reads the product's matrix from its
+        first-level cache at every step, the halved matrix makes a step about a quarter
+        cheaper; the signals differ from ``"double"`` by ~5e-5 of their RMS (li2017),
+        a noise floor near −86 dB, far below any modelling error.
 
     Raises
     ------
@@ -376,6 +394,10 @@ def simulate(
                 f"speed_ripple is available with the compiled schemes only "
                 f"({', '.join(COMPILED_METHODS)})"
             )
+    if precision not in PRECISIONS:
+        raise SimulationError(
+            f"precision must be one of {', '.join(map(repr, PRECISIONS))}, got {precision!r}"
+        )
     if method not in COMPILED_METHODS and method not in SOLVE_IVP_METHODS:
         compiled = ", ".join(f"'{name}'" for name in COMPILED_METHODS)
         raise SimulationError(
@@ -409,9 +431,9 @@ def simulate(
         # a response 1e4 times the static deflection has diverged
         limit = 1e4 * max(np.abs(q0).max(), np.abs(q_static).max(), 1e-9)
         out = _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz,
-                            fir, limit, *ripple)  # fmt: skip
+                            fir, limit, *ripple, precision)  # fmt: skip
         info = {"method": SCHEME_NAMES[method], "step_s": choice.step_s,
-                "substeps": choice.substeps,
+                "substeps": choice.substeps, "precision": precision,
                 "highest_frequency_hz": choice.highest_frequency_hz}  # fmt: skip
     else:
         # Sampled at the default scheme's internal rate and filtered the same way, so
@@ -451,7 +473,7 @@ class _KernelArrays:
     operators of each (step, β) are kept in ``operators``."""
 
     m_diag: NDArray[np.float64]
-    g_idx: NDArray[np.int64]
+    g_idx: NDArray[np.uint64]
     g_val: NDArray[np.float64]
     k_ref: NDArray[np.float64]
     tables: tuple
@@ -469,32 +491,38 @@ def _kernel_arrays(model: GearSetModel) -> _KernelArrays:
     return model.__dict__["_kernel_arrays"]
 
 
-def _operators(model: GearSetModel, arrays: _KernelArrays, h: float | None,
-               beta: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
-    """S F and [S K̂ | S C | S Gᵀ] of the kernel (see :func:`~epicycle.dynamics.kernel.run`),
-    S = (M + h/2 C + β h² K̂)⁻¹ or, with ``h=None``, M⁻¹; rows zero-padded to a multiple
-    of the kernel's BLOCK."""
-    from epicycle.dynamics.kernel import BLOCK
+def _operators(
+    model: GearSetModel, arrays: _KernelArrays, h: float | None, beta: float,
+    dtype: type = np.float64,
+) -> tuple[NDArray[np.float64], NDArray, NDArray[np.float64]]:  # fmt: skip
+    """S (F − K̂ q̂), [S K̂ | S C | S Gᵀ] and q̂ of the kernel (see
+    :func:`~epicycle.dynamics.kernel.run`), S = (M + h/2 C + β h² K̂)⁻¹ or, with ``h=None``,
+    M⁻¹, and q̂ the static deflection at K̂; zero-padded to a multiple of the kernel's
+    BLOCK rows and LANES columns. The matrix is rounded to ``dtype``."""
+    from epicycle.dynamics.kernel import BLOCK, LANES
 
-    if (h, beta) not in arrays.operators:
+    key = (h, beta, dtype)
+    if key not in arrays.operators:
         g = model.mesh_gradients
         k_hat = model.support_stiffness + (g.T * arrays.k_ref) @ g
         c = model.damping_matrix()
+        offset = _static_deflection(model, k_hat, rigid_body_mode(model))
         if h is None:
             solve = np.diag(1.0 / arrays.m_diag)
         else:
             solve = np.linalg.inv(np.diag(arrays.m_diag) + 0.5 * h * c + beta * h * h * k_hat)
         rows = -(-model.n_dof // BLOCK) * BLOCK
         s_force = np.zeros(rows)
-        s_force[: model.n_dof] = solve @ model.force_vector()
-        operator = np.zeros((rows, 2 * model.n_dof + g.shape[0]))
-        operator[: model.n_dof] = solve @ np.hstack([k_hat, c, g.T])
-        arrays.operators[(h, beta)] = s_force, operator
-    return arrays.operators[(h, beta)]
+        s_force[: model.n_dof] = solve @ (model.force_vector() - k_hat @ offset)
+        columns = 2 * model.n_dof + g.shape[0]
+        operator = np.zeros((rows, -(-columns // LANES) * LANES))
+        operator[: model.n_dof, :columns] = solve @ np.hstack([k_hat, c, g.T])
+        arrays.operators[key] = s_force, operator.astype(dtype), offset
+    return arrays.operators[key]
 
 
 def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz, fir,
-                  limit, ripple_amplitude=0.0, ripple_hz=1.0):  # fmt: skip
+                  limit, ripple_amplitude=0.0, ripple_hz=1.0, precision="mixed"):  # fmt: skip
     from epicycle.dynamics.kernel import run, start
 
     n = model.n_dof
@@ -507,9 +535,9 @@ def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs
         rigid_vec, rigid_m = rigid, arrays.m_diag * rigid
     q, v = q0.copy(), v0.copy()
     a = np.empty(n)
-    operators = _operators(model, arrays, choice.step_s, choice.beta)
-    # the filter history, rows padded like the operators'
-    ring = np.empty((fir.size, operators[0].size))
+    operators = _operators(model, arrays, choice.step_s, choice.beta, PRECISIONS[precision])
+    # the filter history, rows padded like the operators', in the precision of the product
+    ring = np.empty((fir.size, operators[0].size), operators[1].dtype)
     k_now = np.empty(arrays.g_idx.shape[0])
     meshes = (arrays.g_idx, arrays.g_val)
     start(t0, choice.step_s, q, v, a, ring, k_now, *meshes, arrays.k_ref,

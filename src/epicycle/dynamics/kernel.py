@@ -40,7 +40,7 @@ from numba import njit
 
 from epicycle.stiffness.kernel import window_stiffness
 
-__all__ = ["BLOCK", "STIFFNESS_BLOCK", "run", "start"]
+__all__ = ["BLOCK", "LANES", "STIFFNESS_BLOCK", "run", "start"]
 
 # Numba's cache does not notice edits to the functions inlined from
 # epicycle.stiffness.kernel: after changing that file, delete the *.nbi/*.nbc files.
@@ -51,6 +51,9 @@ _FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 #: Rows of the dense solve handled together; its matrix is padded to a multiple of this.
 BLOCK = 8
+#: Doubles per vector register (AVX2); the dense matrix's columns are padded to a multiple
+#: of this, which spares the product a scalar remainder loop (~20 % of its time).
+LANES = 4
 #: Steps whose mesh stiffnesses are looked up together (it depends on time only).
 STIFFNESS_BLOCK = 64
 
@@ -76,13 +79,14 @@ def _mesh_stiffness(
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
-    """out = s_force − operator · work, work = [z, v, (k_now − k_ref) ∘ G q] (see
-    :func:`run`; z and v are in place, the last part is formed here).
+    """out = s_force − operator · work, work = [z − q̂, v, (k_now − k_ref) ∘ G q, padding]
+    (see :func:`run`; the first two are in place, the mesh part is formed here).
 
     The meshes enter as their excess over k_ref, so only the mesh deflections G q are
     formed per step (six coordinates each); everything constant sits in ``operator``,
     whose rows are taken eight at a time with one accumulator each so that they stream
-    through the vector units while ``work`` is read once per block.
+    through the vector units while ``work`` is read once per block. The product runs in
+    the precision of ``operator`` and ``work`` (single or double, see :func:`run`).
     """
     n = q.size
     for g in range(g_idx.shape[0]):
@@ -90,40 +94,42 @@ def _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator):
         for p in range(g_idx.shape[1]):
             delta += g_val[g, p] * q[g_idx[g, p]]
         work[2 * n + g] = (k_now[g] - k_ref[g]) * delta
+    zero = operator.dtype.type(0)
     for i in range(0, out.size, BLOCK):
-        a0 = s_force[i]
-        a1 = s_force[i + 1]
-        a2 = s_force[i + 2]
-        a3 = s_force[i + 3]
-        a4 = s_force[i + 4]
-        a5 = s_force[i + 5]
-        a6 = s_force[i + 6]
-        a7 = s_force[i + 7]
+        a0 = zero
+        a1 = zero
+        a2 = zero
+        a3 = zero
+        a4 = zero
+        a5 = zero
+        a6 = zero
+        a7 = zero
         for j in range(work.size):
             x = work[j]
-            a0 -= operator[i, j] * x
-            a1 -= operator[i + 1, j] * x
-            a2 -= operator[i + 2, j] * x
-            a3 -= operator[i + 3, j] * x
-            a4 -= operator[i + 4, j] * x
-            a5 -= operator[i + 5, j] * x
-            a6 -= operator[i + 6, j] * x
-            a7 -= operator[i + 7, j] * x
-        out[i] = a0
-        out[i + 1] = a1
-        out[i + 2] = a2
-        out[i + 3] = a3
-        out[i + 4] = a4
-        out[i + 5] = a5
-        out[i + 6] = a6
-        out[i + 7] = a7
+            a0 += operator[i, j] * x
+            a1 += operator[i + 1, j] * x
+            a2 += operator[i + 2, j] * x
+            a3 += operator[i + 3, j] * x
+            a4 += operator[i + 4, j] * x
+            a5 += operator[i + 5, j] * x
+            a6 += operator[i + 6, j] * x
+            a7 += operator[i + 7, j] * x
+        out[i] = s_force[i] - a0
+        out[i + 1] = s_force[i + 1] - a1
+        out[i + 2] = s_force[i + 2] - a2
+        out[i + 3] = s_force[i + 3] - a3
+        out[i + 4] = s_force[i + 4] - a4
+        out[i + 5] = s_force[i + 5] - a5
+        out[i + 6] = s_force[i + 6] - a6
+        out[i + 7] = s_force[i + 7] - a7
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
-def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, plan):
-    """Acceleration and mesh stiffness at the initial state, with ``s_force`` and
-    ``operator`` those of :func:`run` for the inverse of M in place of (M + h/2 C + β h² K̂)⁻¹;
-    the filter history is filled as if that state had held before ``t0``."""
+def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, offset, plan):
+    """Acceleration and mesh stiffness at the initial state, with ``s_force``, ``operator``
+    and ``offset`` those of :func:`run` for the inverse of M in place of
+    (M + h/2 C + β h² K̂)⁻¹; the filter history is filled as if that state had held before
+    ``t0``."""
     (pitch, period, table_of, u_lo, du, npts, tables,
      dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple) = plan  # fmt: skip
     out = np.empty(s_force.size)
@@ -132,8 +138,8 @@ def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, p
                     npts, tables, dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same,
                     ripple)  # fmt: skip
     k_now[:] = k_block[:, 0]
-    work = np.empty(operator.shape[1])
-    work[: q.size] = q
+    work = np.zeros(operator.shape[1], operator.dtype)
+    work[: q.size] = q - offset
     work[q.size : 2 * q.size] = v
     _acceleration(q, work, out, g_idx, g_val, k_now, k_ref, s_force, operator)
     a[:] = out[: q.size]
@@ -144,7 +150,7 @@ def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, p
 @njit(cache=True, nogil=True, fastmath=_FAST)
 def run(
     t0, h, beta, first_step, last_step, substeps, n_out, q, v, a, ring, k_now,
-    g_idx, g_val, c_mesh, k_ref, s_force, operator, plan,
+    g_idx, g_val, c_mesh, k_ref, s_force, operator, offset, plan,
     fir, rigid, rigid_m, out_q, out_v, out_a, out_mesh_force, limit,
 ):  # fmt: skip
     """Step the state (q, v, a, the filter history ``ring``) from step ``first_step`` to
@@ -153,11 +159,18 @@ def run(
 
     With S = (M + h/2 C + β h² K̂)⁻¹ and K̂ = K_b + Gᵀ diag(k_ref) G (every mesh at its
     peak stiffness), the scheme's right-hand side is F − K̂ z − C v½ − Gᵀ[(k − k_ref) ∘ G q̃]
-    with z = q̃ − β h² a, so a⁺ = S F − [S K̂ | S C | S Gᵀ] · [z, v½, (k − k_ref) ∘ G q̃]:
-    ``s_force`` = S F and ``operator`` that matrix, their rows zero-padded to a multiple
-    of BLOCK; ``ring`` has rows of that length. Sample k is taken at step k·substeps; its
-    filtered acceleration Σ fir[p] a[s − p] at step s = k·substeps + D, D = (len(fir) −
-    1)/2 the filter's delay. ``rigid`` (``rigid_m`` = M·rigid) is a rigid-body mode removed
+    with z = q̃ − β h² a. With q̂ (``offset``) the static deflection at K̂ (F = K̂ q̂),
+    that is a⁺ = S (F − K̂ q̂) − [S K̂ | S C | S Gᵀ] · [z − q̂, v½, (k − k_ref) ∘ G q̃]:
+    ``s_force`` = S (F − K̂ q̂) and ``operator`` that matrix, rows zero-padded to a multiple
+    of BLOCK and its columns to a multiple of LANES. ``ring`` holds the last len(fir)
+    accelerations (a at step s in row s mod len(fir)), rows padded like ``s_force``.
+    Sample k is taken at step k·substeps; its filtered acceleration Σ fir[p] a[s − p] at
+    step s = k·substeps + D, D = (len(fir) − 1)/2 the filter's delay. The product and the
+    filter run in the precision of ``operator`` and ``ring``; with single precision, only
+    they are rounded (the state and its update stay double). Taking z from q̂ rather than
+    from 0 keeps the static load out of that product: it would otherwise be a large
+    term cancelled by S F, and its rounding would be 100 times larger. ``rigid``
+    (``rigid_m`` = M·rigid) is a rigid-body mode removed
     at every output step (empty when there is none): it has no force, so only round-off
     puts it there. Returns −1 when all went well, else the output step at which |q|
     exceeded ``limit`` or became NaN.
@@ -168,30 +181,40 @@ def run(
     n_g = g_idx.shape[0]
     taps = fir.size
     delay = (taps - 1) // 2
-    # the filter read backwards in time: fir_rev[p] multiplies a[s - taps + 1 + p]
-    fir_rev = fir[::-1].copy()
+    # the filter read forwards from the oldest step: fir_rev[p] multiplies a[s − taps + 1 + p]
+    fir_rev = fir[::-1].astype(ring.dtype)
     a_new = np.zeros(s_force.size)
-    filtered = np.empty(s_force.size)
-    # [z, v½, mesh excess]: the predictor writes z = q̃ − β h² a and v½ in place
-    work = np.empty(operator.shape[1])
+    filtered = np.empty(s_force.size, ring.dtype)
+    # [z − q̂, v½, mesh excess, padding]: the predictor writes z and v½ in place
+    work = np.zeros(operator.shape[1], operator.dtype)
     bh2 = beta * h * h
     times = np.empty(STIFFNESS_BLOCK)
     k_block = np.empty((n_g, STIFFNESS_BLOCK))
     block_first = 0
     block_end = 0
+    # Integer division is slow next to a step, so the positions in the output grid, the
+    # filter history and the stiffness block are counted rather than divided out.
+    phase = first_step % substeps  # steps since the last output sample
+    sample = first_step // substeps  # that sample
+    filter_phase = (first_step - delay) % substeps  # steps since the last filtered sample
+    filter_sample = (first_step - delay) // substeps
+    slot = first_step % taps  # where a at this step sits in ``ring``
     for step in range(first_step, last_step + 1):
-        if step >= delay and (step - delay) % substeps == 0 and (step - delay) // substeps < n_out:
-            # ring[i] holds a at the step ≡ i (mod taps); the oldest is at head. Its rows
-            # are padded like a_new, so that the sum runs in whole vectors.
-            head = (step + 1) % taps
-            filtered[:] = 0.0
-            for p in range(taps):
+        if filter_phase == 0 and 0 <= filter_sample < n_out:
+            # the last taps steps, oldest first: rows slot + 1 … taps − 1, then 0 … slot
+            for j in range(filtered.size):
+                filtered[j] = 0.0
+            older = taps - 1 - slot
+            for p in range(older):
                 w = fir_rev[p]
-                past = (head + p) % taps
                 for j in range(filtered.size):
-                    filtered[j] += w * ring[past, j]
-            out_a[(step - delay) // substeps] = filtered[:n]
-        if step % substeps == 0:
+                    filtered[j] += w * ring[slot + 1 + p, j]
+            for p in range(older, taps):
+                w = fir_rev[p]
+                for j in range(filtered.size):
+                    filtered[j] += w * ring[p - older, j]
+            out_a[filter_sample] = filtered[:n]
+        if phase == 0:
             if rigid.size:
                 proj_q = 0.0
                 proj_v = 0.0
@@ -207,24 +230,23 @@ def run(
                     big = abs(q[j])
             if not big < limit:  # also catches NaN
                 return step
-        if step % substeps == 0 and step // substeps < n_out:
-            k = step // substeps
-            for j in range(n):
-                out_q[k, j] = q[j]
-                out_v[k, j] = v[j]
-            for g in range(n_g):
-                delta = 0.0
-                rate = 0.0
-                for p in range(g_idx.shape[1]):
-                    delta += g_val[g, p] * q[g_idx[g, p]]
-                    rate += g_val[g, p] * v[g_idx[g, p]]
-                out_mesh_force[k, g] = k_now[g] * delta + c_mesh[g] * rate
+            if sample < n_out:
+                for j in range(n):
+                    out_q[sample, j] = q[j]
+                    out_v[sample, j] = v[j]
+                for g in range(n_g):
+                    delta = 0.0
+                    rate = 0.0
+                    for p in range(g_idx.shape[1]):
+                        delta += g_val[g, p] * q[g_idx[g, p]]
+                        rate += g_val[g, p] * v[g_idx[g, p]]
+                    out_mesh_force[sample, g] = k_now[g] * delta + c_mesh[g] * rate
         if step == last_step:
             break
         # one Newmark step: predictor, the implicit part through `solve`, corrector
         for j in range(n):
             q[j] += h * v[j] + 0.5 * h * h * a[j]
-            work[j] = q[j] - bh2 * a[j]
+            work[j] = q[j] - bh2 * a[j] - offset[j]
             work[n + j] = v[j] + 0.5 * h * a[j]
         if step + 1 >= block_end:
             block_first = step + 1
@@ -239,5 +261,17 @@ def run(
             v[j] = work[n + j] + 0.5 * h * a_new[j]
             q[j] += bh2 * (a_new[j] - a[j])
             a[j] = a_new[j]
-        ring[(step + 1) % taps, :] = a_new
+        slot += 1
+        if slot == taps:
+            slot = 0
+        for j in range(a_new.size):
+            ring[slot, j] = a_new[j]
+        phase += 1
+        if phase == substeps:
+            phase = 0
+            sample += 1
+        filter_phase += 1
+        if filter_phase == substeps:
+            filter_phase = 0
+            filter_sample += 1
     return -1
