@@ -1,13 +1,15 @@
 """Benchmark: simulating li2017 with a missing tooth on p1_1 (700 r/min, 200 N·m, 5120 Hz).
 
-(a) A 0.1 s window with the default integrator (Fox–Goodwin), the previous default
-    (central differences, ``method="explicit"``) and solve_ivp(BDF, analytic Jacobian):
-    wall times, the ratio of BDF's to each, and each one's RMS difference of the default
-    channel (ring rotational acceleration) against a converged reference (central
-    differences at an eighth of their step, itself converged to 1e-4).
+(a) A 0.1 s window with the default integrator (Fox–Goodwin, mixed precision), the same
+    in double precision, central differences (``method="explicit"``) and
+    solve_ivp(BDF, analytic Jacobian): wall times, the ratio of BDF's to each, and each
+    one's RMS difference of the default channel (ring rotational acceleration) against a
+    converged reference (central differences at an eighth of their step in double
+    precision, itself converged to 1e-4).
 (b) A 10 s record with the default integrator: the real-time factor on one core.
 
-Wall times are the best of a few repeats (BDF: of two), as the machine may be shared.
+Wall times are the best of a few repeats (BDF: of two; the 10 s record: of five), as the
+machine may be shared.
 
     python benchmarks/bench_simulate.py            # both
     python benchmarks/bench_simulate.py --quick    # (b) on 2 s
@@ -32,7 +34,12 @@ from epicycle.faults import parse_fault
 from machine import describe
 
 CHANNEL = "rot_acc:r"
-SCHEMES = ("fox-goodwin", "explicit")
+#: (label, method, precision) of the compiled runs
+SCHEMES = (
+    ("fox-goodwin", "fox-goodwin", "mixed"),
+    ("fox-goodwin/double", "fox-goodwin", "double"),
+    ("explicit", "explicit", "mixed"),
+)
 
 
 def rms_rel(reference, other):
@@ -54,20 +61,20 @@ def main() -> None:
     gs = epicycle.load_preset("li2017")
     fault = parse_fault("missing_tooth:p1_1", gs)
     model = GearSetModel(gs, [fault])
-    for method in SCHEMES:
-        simulate(gs, 0.01, model=model, method=method)  # compile and warm the caches
+    for _, method, precision in SCHEMES:
+        simulate(gs, 0.01, model=model, method=method, precision=precision)  # compile, warm
     print(describe())
 
     if not quick:
         window, settle = 0.1, 0.02
         fine = choose_step(model, 5120.0, method="explicit").step_s / 8
         reference = simulate(gs, window, model=model, settle_s=settle, method="explicit",
-                             step_s=fine).channel(CHANNEL)  # fmt: skip
+                             step_s=fine, precision="double").channel(CHANNEL)  # fmt: skip
         rows = []
-        for method in SCHEMES:
-            seconds, result = best_of(7, lambda m=method: simulate(
-                gs, window, model=model, settle_s=settle, method=m))  # fmt: skip
-            rows.append((method, seconds, result))
+        for label, method, precision in SCHEMES:
+            seconds, result = best_of(7, lambda m=method, p=precision: simulate(
+                gs, window, model=model, settle_s=settle, method=m, precision=p))  # fmt: skip
+            rows.append((label, seconds, result))
         seconds, result = best_of(2, lambda: simulate(
             gs, window, model=model, settle_s=settle, method="BDF", rtol=1e-6))  # fmt: skip
         t_bdf = seconds
@@ -76,10 +83,10 @@ def main() -> None:
         for label, seconds, result in rows:
             error = rms_rel(reference, result.channel(CHANNEL))
             ratio = f"   BDF / this {t_bdf / seconds:6.0f}x" if label != "BDF" else ""
-            print(f"    {label:12s}: {seconds:8.4f} s   RMS difference {error:.2%}{ratio}")
+            print(f"    {label:18s}: {seconds:8.4f} s   RMS difference {error:.2%}{ratio}")
 
     duration = 2.0 if quick else 10.0
-    wall, record = best_of(2, lambda: simulate(gs, duration, model=model))
+    wall, record = best_of(5, lambda: simulate(gs, duration, model=model))
     steps = round((duration + 0.05) * 5120) * record.solver["substeps"]
     print(
         f"(b) {duration:g} s record: {wall:.2f} s wall, {duration / wall:.2f}x real time, "

@@ -203,6 +203,7 @@ def test_simulate_without_states_writes_only_the_channels(tmp_path):
         (["--fs", "200"], "must exceed twice it"),
         (["--fault", "missing_tooth:p9_1"], "no gear 'p9_1'"),
         (["--method", "Euler"], "method must be 'fox-goodwin', 'explicit'"),
+        (["--precision", "half"], "precision must be one of 'mixed', 'double'"),
         (["--out", "x.txt"], "use one of .h5, .hdf5, .csv"),
     ],
 )

@@ -54,6 +54,13 @@ def simulate(
             "solve_ivp method: BDF, Radau, LSODA."
         ),
     ] = "fox-goodwin",
+    precision: Annotated[
+        str,
+        typer.Option(
+            help="Compiled schemes: 'mixed' (default: the one dense product per step and the "
+            "output filter in single precision, ~1e-5 of the signal) or 'double'."
+        ),
+    ] = "mixed",
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Write .h5 or .csv.", dir_okay=False)
     ] = None,
@@ -109,7 +116,7 @@ def simulate(
             response = run_simulation(
                 gs, duration, fs_hz=fs, faults=faults, settle_s=settle, method=method,
                 noise_snr_db=snr, seed=seed, model=model, speed_ripple=speed_ripple,
-                progress=lambda done: bar.update(task, completed=done),
+                precision=precision, progress=lambda done: bar.update(task, completed=done),
             )  # fmt: skip
     except (SimulationError, ValueError) as exc:
         raise fail(str(exc)) from None
@@ -127,7 +134,7 @@ def simulate(
         table.add_row(
             "step",
             f"{info['step_s'] * 1e6:.2f} µs ({info['substeps']} per sample), "
-            f"highest mode {info['highest_frequency_hz']:.0f} Hz",
+            f"highest mode {info['highest_frequency_hz']:.0f} Hz, {info['precision']} precision",
         )
     table.add_row(
         "wall time",

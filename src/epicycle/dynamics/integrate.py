@@ -17,10 +17,14 @@ the jumps as they come.
 Why Fox–Goodwin (β = 1/12) rather than central differences: the constant part β h² K̂ of
 the implicit increment raises the stability limit from 2/ω_max to √6/ω_max (li2017: from
 16.8 to 20.6 µs), and the period error of the scheme is of fourth order instead of second,
-so that at its 1.25× larger step (12 instead of 15 steps per 5120 Hz sample) li2017's
-default channel is closer to a converged reference (0.13 % against 0.22 %). Larger β
-allows larger steps but loses accuracy: β = 1/6 (linear acceleration) is stable to 25 µs,
+so that at its 1.2× larger step (11 instead of 13 steps per 5120 Hz sample) li2017's
+default channel is closer to a converged reference (0.22 % against 0.25 %). Larger β
+allows larger steps but loses accuracy: β = 1/6 (linear acceleration) is stable to 26 µs,
 but at 10 steps per sample its rotational displacements are 1.5 % off Radau.
+
+The one dense product per step and the output filter run in single precision by default
+(``precision="mixed"``), from the static deflection at peak stiffness so that the static
+load stays out of the rounding; see :func:`simulate` and :mod:`epicycle.dynamics.kernel`.
 """
 
 from __future__ import annotations
@@ -44,7 +48,9 @@ from epicycle.stiffness.tvms import resolve_time_origin
 
 __all__ = ["SimulationError", "StepChoice", "choose_step", "rigid_body_mode", "simulate"]
 
-#: Fraction of the stability limit used as the step.
+#: Fraction of the stability limit used as the step. The limit is found with every mesh at
+#: its peak stiffness at once, stiffer than any real instant; the margin and its accuracy
+#: cost are measured in docs/dynamics.md ("The default integrator").
 STEP_SAFETY = 0.9
 #: The compiled schemes and their Newmark β (γ = ½ for both).
 COMPILED_METHODS = {"fox-goodwin": 1.0 / 12.0, "explicit": 0.0}
