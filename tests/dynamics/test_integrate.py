@@ -14,6 +14,7 @@ from epicycle.dynamics.integrate import (
     static_state,
 )
 from epicycle.dynamics.modal import modes
+from epicycle.faults import parse_fault
 
 
 def _rms_rel(reference, other):
@@ -95,6 +96,20 @@ def test_the_single_precision_product_rounds_far_below_the_discretisation_error(
         rounding = _rms_rel(double.channel(channel), mixed.channel(channel))
         assert rounding < 1e-4
         assert rounding < _rms_rel(halved.channel(channel), double.channel(channel)) / 20
+
+
+@pytest.mark.parametrize(("precision", "tolerance"), [("double", 1e-12), ("mixed", 1e-5)])
+def test_the_record_does_not_depend_on_how_the_run_is_chunked(li2017, precision, tolerance):
+    # The kernel runs in chunks between progress reports and counts its place in the
+    # output grid and the filter history across them. Chunks of 13 ms against one chunk:
+    # the same record to the rounding of the precision (vectorised sums may group terms
+    # differently from one buffer to the next).
+    model = GearSetModel(li2017, [parse_fault("missing_tooth:p1_1", li2017)])
+    one = simulate(li2017, 0.1, model=model, chunk_s=1.0, precision=precision)
+    many = simulate(li2017, 0.1, model=model, chunk_s=0.013, precision=precision)
+    for signal in ("acceleration", "displacement", "velocity", "mesh_force"):
+        a, b = getattr(one, signal), getattr(many, signal)
+        assert np.sqrt(np.mean((a - b) ** 2) / np.mean(a**2)) < tolerance
 
 
 def test_no_drift_of_the_rigid_body_rotation(li2017, model):
