@@ -58,7 +58,7 @@ def simulate(
         str,
         typer.Option(
             help="Compiled schemes: 'mixed' (default: the one dense product per step and the "
-            "output filter in single precision, ~1e-5 of the signal) or 'double'."
+            "output filter in single precision, ≲1e-5 of the signal) or 'double'."
         ),
     ] = "mixed",
     out: Annotated[

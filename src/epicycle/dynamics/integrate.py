@@ -19,7 +19,7 @@ the implicit increment raises the stability limit from 2/ω_max to √6/ω_max (
 16.8 to 20.6 µs), and the period error of the scheme is of fourth order instead of second,
 so that at its 1.2× larger step (11 instead of 13 steps per 5120 Hz sample) li2017's
 default channel is closer to a converged reference (0.22 % against 0.25 %). Larger β
-allows larger steps but loses accuracy: β = 1/6 (linear acceleration) is stable to 26 µs,
+allows larger steps but loses accuracy: β = 1/6 (linear acceleration) is stable to 25 µs,
 but at 10 steps per sample its rotational displacements are 1.5 % off Radau.
 
 The one dense product per step and the output filter run in single precision by default
@@ -366,8 +366,9 @@ def simulate(
         The state, its update and the mesh forces are double either way, and so is the
         stability of the step. On a CPU that reads the product's matrix from its
         first-level cache at every step, the halved matrix makes a step about a quarter
-        cheaper; the signals differ from ``"double"`` by ~5e-5 of their RMS (li2017),
-        a noise floor near −86 dB, far below any modelling error.
+        cheaper; the signals differ from ``"double"`` by ~1e-5 of their RMS or less
+        (li2017: 2–7e-6), a floor near −100 dB, far below any modelling error (it is a
+        floor: a signal that starts near zero, with no settling time, shows it more).
 
     Raises
     ------

@@ -258,7 +258,8 @@ def run(
             k_now[g] = k_block[g, step + 1 - block_first]
         _acceleration(q, work, a_new, g_idx, g_val, k_now, k_ref, s_force, operator)
         for j in range(n):
-            v[j] = work[n + j] + 0.5 * h * a_new[j]
+            # from a, not from v½ in ``work``, which may be single precision
+            v[j] += 0.5 * h * (a[j] + a_new[j])
             q[j] += bh2 * (a_new[j] - a[j])
             a[j] = a_new[j]
         slot += 1
