@@ -1,0 +1,108 @@
+"""``epicycle sweep``: simulated datasets, every fault at every operating point."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from epicycle.cli.common import GearsetOption, PresetOption, app, fail, resolve_gearset
+
+
+def _snrs(values: list[str] | None) -> list[float | None]:
+    """``--snr`` values: numbers of dB, or ``none`` for a noise-free record."""
+    out: list[float | None] = []
+    for text in values or ["none"]:
+        if text.strip().lower() == "none":
+            out.append(None)
+            continue
+        try:
+            out.append(float(text))
+        except ValueError:
+            raise fail(f"--snr must be a number of dB or 'none', got {text!r}") from None
+    return out
+
+
+@app.command()
+def sweep(
+    out: Annotated[
+        Path, typer.Argument(help="Directory for the records and manifest.csv.", file_okay=False)
+    ],
+    gearset: GearsetOption = None,
+    preset: PresetOption = None,
+    fault: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--fault",
+            "-f",
+            help="Tooth fault, or 'healthy' (repeatable; default: healthy and a missing tooth "
+            "on the first planet of each group).",
+        ),
+    ] = None,
+    speed: Annotated[
+        list[float] | None,
+        typer.Option("--speed", help="Input speed in r/min (repeatable; default: the set's)."),
+    ] = None,
+    load: Annotated[
+        list[float] | None,
+        typer.Option("--load", help="Load torque in N·m (repeatable; default: the set's)."),
+    ] = None,
+    snr: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--snr", help="Measurement-noise SNR in dB, or 'none' (repeatable; default: none)."
+        ),
+    ] = None,
+    repeats: Annotated[int, typer.Option(help="Noise realisations per SNR.")] = 1,
+    duration: Annotated[float, typer.Option(help="Length of each record (s).")] = 2.0,
+    fs: Annotated[float, typer.Option("--fs", help="Sampling frequency (Hz).")] = 5120.0,
+    settle: Annotated[
+        float, typer.Option(help="Settling time dropped before each record (s).")
+    ] = 0.05,
+    channel: Annotated[
+        list[str] | None,
+        typer.Option("--channel", "-c", help="Channel to write (repeatable; default: the set's)."),
+    ] = None,
+    workers: Annotated[int, typer.Option(help="Simulations run in parallel (processes).")] = 1,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite existing records.")] = False,
+) -> None:
+    """Simulate every fault at every operating point into labelled HDF5 records and a
+    manifest (manifest.csv: file, fault, damaged member and stage, speed, load, SNR, seed)."""
+    from rich.progress import Progress
+
+    from epicycle.demo import demo_cases
+    from epicycle.sweep import SweepError, SweepSpec, check_sweep, run_sweep
+
+    gs = resolve_gearset(gearset, preset)
+    operating = gs.spec.operating
+    try:
+        spec = SweepSpec.checked(
+            faults=fault or [spec for _, spec, _ in demo_cases(gs)],
+            speeds_rpm=speed or [operating.input_speed * 60.0 / (2.0 * math.pi)],
+            loads_nm=load or [operating.load_torque],
+            snr_db=_snrs(snr), repeats=repeats, duration_s=duration, fs_hz=fs,
+            settle_s=settle, channels=channel,
+        )  # fmt: skip
+        check_sweep(gs, spec, out, workers=workers, force=force)
+        with Progress(transient=True) as bar:
+            task = bar.add_task("simulating", total=None)
+            result = run_sweep(
+                gs, spec, out, workers=workers, force=force,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+            )  # fmt: skip
+    except SweepError as exc:
+        raise fail(str(exc)) from None
+    table = Table(title=f"{gs.name}: sweep into {out}", show_header=False)
+    table.add_row("records", f"{len(result.rows)} ({result.simulations} simulations)")
+    table.add_row("grid", f"{len(spec.faults)} faults × {len(spec.speeds_rpm)} speeds × "
+                  f"{len(spec.loads_nm)} loads × {len(spec.snr_db)} SNRs")  # fmt: skip
+    table.add_row(
+        "each", f"{duration:g} s at {fs:g} Hz, {', '.join(result.rows[0]['channels'].split(';'))}"
+    )
+    table.add_row("wall time", f"{result.wall_time_s:.1f} s on {workers} process(es)")
+    table.add_row("manifest", str(result.manifest_path))
+    Console().print(table)

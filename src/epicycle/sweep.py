@@ -1,0 +1,367 @@
+"""Simulated datasets at scale: every combination of faults and operating points, run in
+parallel with Dask, one labelled HDF5 record per case and a manifest.
+
+A sweep is the Cartesian product of its faults (``None`` is the healthy set), input
+speeds, load torques, SNRs and noise repetitions. Each (fault, speed, load) is simulated
+once; its SNR and seed variants are that response with different measurement noise
+(:meth:`~epicycle.dynamics.response.Response.with_noise`), so they cost a file each, not a
+simulation. ``manifest.csv`` has one row per record with the labels a classifier or a
+diagnosis study needs: the fault, the damaged member (a planet's group, ``"p1"``) and its
+stage(s), and the operating point.
+
+>>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1"], speeds_rpm=[400, 700],
+...                  loads_nm=[200], snr_db=[None, 0], duration_s=2.0)   # doctest: +SKIP
+>>> run_sweep(epicycle.load_preset("li2017"), spec, "dataset", workers=2)  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import itertools
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from epicycle.faults import FaultSpecError, ToothFault, parse_fault
+from epicycle.gearset.model import GearSet
+
+__all__ = [
+    "SweepCase", "SweepError", "SweepResult", "SweepSpec", "check_sweep", "fault_labels",
+    "run_sweep", "sweep_cases",
+]  # fmt: skip
+
+MANIFEST = "manifest.csv"
+MANIFEST_COLUMNS = (
+    "record", "fault", "member", "stage", "speed_rpm", "load_nm", "snr_db", "seed",
+    "duration_s", "fs_hz", "channels",
+)  # fmt: skip
+
+
+class SweepError(ValueError):
+    """A sweep that cannot be run as asked; the message names the field or the file."""
+
+
+def _finite(values: Sequence[float], name: str, *, positive: bool = False) -> list[float]:
+    for v in values:
+        if not math.isfinite(v) or (positive and v <= 0):
+            what = "positive finite numbers" if positive else "finite numbers"
+            raise ValueError(f"{name} must be {what}, got {v!r}")
+    if len(set(values)) != len(values):
+        raise ValueError(f"{name} has repeated values: {list(values)}")
+    return list(values)
+
+
+class SweepSpec(BaseModel):
+    """What to simulate: the grid and the record settings.
+
+    Attributes
+    ----------
+    faults
+        Fault specs (:func:`epicycle.faults.parse_fault`); ``None`` or ``"healthy"`` is the
+        healthy set. One fault per case.
+    speeds_rpm, loads_nm
+        Input speeds (r/min, non-zero) and load torques (N·m) of the grid.
+    snr_db
+        Measurement-noise SNRs (dB) of the records; ``None`` is noise-free.
+    repeats
+        Noise realisations per SNR (seeds 0 … repeats − 1); more than one needs noise.
+    duration_s, fs_hz, settle_s
+        Record length after the settling time, and sampling frequency.
+    channels
+        Sensor channels written (default: the gear set's default channel).
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    faults: Annotated[list[str | None], Field(min_length=1)] = [None]
+    speeds_rpm: Annotated[list[float], Field(min_length=1)]
+    loads_nm: Annotated[list[float], Field(min_length=1)]
+    snr_db: Annotated[list[float | None], Field(min_length=1)] = [None]
+    repeats: Annotated[int, Field(ge=1)] = 1
+    duration_s: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    fs_hz: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 5120.0
+    settle_s: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.05
+    channels: list[str] | None = None
+
+    @field_validator("faults")
+    @classmethod
+    def _faults(cls, faults: list[str | None]) -> list[str | None]:
+        out = [None if f is None or f.strip().lower() == "healthy" else f.strip() for f in faults]
+        if len(set(out)) != len(out):
+            raise ValueError(f"faults has repeated entries: {faults}")
+        return out
+
+    @field_validator("speeds_rpm")
+    @classmethod
+    def _speeds(cls, speeds: list[float]) -> list[float]:
+        if any(s == 0 for s in speeds):
+            raise ValueError("input speeds must be non-zero")
+        return _finite(speeds, "speeds_rpm")
+
+    @field_validator("loads_nm")
+    @classmethod
+    def _loads(cls, loads: list[float]) -> list[float]:
+        if any(t < 0 for t in loads):
+            raise ValueError("load torques must be 0 N·m or more")
+        return _finite(loads, "loads_nm")
+
+    @field_validator("snr_db")
+    @classmethod
+    def _snrs(cls, snrs: list[float | None]) -> list[float | None]:
+        _finite([s for s in snrs if s is not None], "snr_db")
+        if snrs.count(None) > 1:
+            raise ValueError("snr_db lists 'no noise' (None) twice")
+        return snrs
+
+    @classmethod
+    def checked(cls, **fields) -> SweepSpec:
+        """The spec, or a :class:`SweepError` that names the bad field and value."""
+        try:
+            spec = cls(**fields)
+        except ValidationError as exc:
+            problems = "; ".join(
+                f"{'.'.join(str(p) for p in e['loc']) or 'sweep'}: "
+                f"{e['msg'].removeprefix('Value error, ')}"
+                for e in exc.errors()
+            )
+            raise SweepError(f"sweep: {problems}") from None
+        if spec.repeats > 1 and spec.snr_db == [None]:
+            raise SweepError(
+                "sweep: repeats: more than one repetition needs measurement noise (snr_db); "
+                "a noise-free simulation is the same every time"
+            )
+        return spec
+
+
+@dataclass(frozen=True)
+class SweepCase:
+    """One simulation of the sweep: a fault at an operating point, and its records (one
+    per SNR and seed)."""
+
+    index: int
+    fault: str | None
+    speed_rpm: float
+    load_nm: float
+    noise: tuple[tuple[float | None, int], ...]
+
+    def record_name(self, snr_db: float | None, seed: int) -> str:
+        """File name of one record, e.g. ``0003_missing_tooth-p1_1_700rpm_200Nm_snr10_s0.h5``."""
+        fault = "healthy" if self.fault is None else self.fault.replace(":", "-").replace("=", "")
+        snr = "clean" if snr_db is None else f"snr{snr_db:g}"
+        return f"{self.index:04d}_{fault}_{self.speed_rpm:g}rpm_{self.load_nm:g}Nm_{snr}_s{seed}.h5"
+
+    @property
+    def record_names(self) -> list[str]:
+        return [self.record_name(snr, seed) for snr, seed in self.noise]
+
+
+def sweep_cases(spec: SweepSpec) -> list[SweepCase]:
+    """The simulations of ``spec``, faults outermost, then speeds and loads."""
+    noise = tuple(
+        (snr, seed) for snr in spec.snr_db for seed in range(spec.repeats if snr is not None else 1)
+    )
+    grid = itertools.product(spec.faults, spec.speeds_rpm, spec.loads_nm)
+    return [SweepCase(i, f, s, t, noise) for i, (f, s, t) in enumerate(grid)]
+
+
+def fault_labels(fault: ToothFault | None, gearset: GearSet) -> tuple[str, str]:
+    """(damaged member, stage) of a fault: a planet's group (``"p1"``) or the central
+    member (``"s2"``, ``"r"``), and the stage(s) it meshes in (``"1"``, ``"1+2"``);
+    ``("none", "")`` for the healthy set."""
+    if fault is None:
+        return "none", ""
+    member, _, section = fault.gear.partition(".")
+    groups = gearset.planet_groups
+    for name, group in groups.items():
+        if member.startswith(f"{name}_") and member[len(name) + 1 :].isdigit():
+            return name, group.stage
+    if section:
+        return member, section
+    stages = [s.id for s in gearset.stages.values() if member in (s.sun, s.ring)]
+    return member, "+".join(stages)
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What a sweep wrote: the manifest rows (one per record) and where."""
+
+    directory: Path
+    rows: list[dict]
+    simulations: int
+    wall_time_s: float
+
+    @property
+    def manifest_path(self) -> Path:
+        return self.directory / MANIFEST
+
+
+def _simulate_case(case: SweepCase, gearset: GearSet, spec: SweepSpec, channels: list[str],
+                   directory: str) -> list[dict]:  # fmt: skip
+    """Run one simulation and write its records (in a worker process)."""
+    from epicycle.dynamics.integrate import simulate
+
+    gs = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
+    faults = [] if case.fault is None else [parse_fault(case.fault, gs)]
+    response = simulate(gs, spec.duration_s, fs_hz=spec.fs_hz, faults=faults,
+                        settle_s=spec.settle_s)  # fmt: skip
+    member, stage = fault_labels(faults[0] if faults else None, gs)
+    rows = []
+    for (snr, seed), name in zip(case.noise, case.record_names, strict=True):
+        response.with_noise(snr, seed).save(Path(directory) / name, channels, states=False)
+        rows.append({
+            "record": name, "fault": case.fault or "healthy", "member": member,
+            "stage": stage, "speed_rpm": case.speed_rpm, "load_nm": case.load_nm,
+            "snr_db": "" if snr is None else snr, "seed": seed,
+            "duration_s": spec.duration_s, "fs_hz": spec.fs_hz, "channels": ";".join(channels),
+        })  # fmt: skip
+    return rows
+
+
+def _check(gearset: GearSet, spec: SweepSpec) -> list[str]:
+    """Every fault and channel of ``spec`` is valid for ``gearset``; the channels to write."""
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.sensors import check_channels, default_channel
+
+    faults = []
+    for text in spec.faults:
+        if text is None:
+            continue
+        try:
+            faults.append(parse_fault(text, gearset))
+        except FaultSpecError as exc:
+            raise SweepError(f"sweep: faults: {exc}") from None
+    channels = spec.channels or [default_channel(gearset)]
+    model = GearSetModel(gearset, faults[:1])
+    try:
+        check_channels(channels, gearset, model.dof_labels, model.mesh_names)
+    except KeyError as exc:
+        raise SweepError(f"sweep: channels: {exc.args[0]}") from None
+    top = max(s.mesh_frequency_hz for s in gearset.with_operating(
+        input_speed_rpm=max(spec.speeds_rpm, key=abs)).kinematics.stages.values())  # fmt: skip
+    if spec.fs_hz <= 2.0 * top:
+        raise SweepError(
+            f"sweep: fs_hz = {spec.fs_hz:g} Hz cannot show the mesh frequency {top:.1f} Hz at "
+            f"the fastest speed of the sweep: it must exceed {2 * top:.1f} Hz"
+        )
+    return channels
+
+
+#: Thread-count variables of the BLAS libraries NumPy may use.
+_BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _single_threaded_blas(active: bool):
+    """Start worker processes with one BLAS thread each. A BLAS pool's threads spin for a
+    while after each small linear-algebra call; with one worker per core they took the
+    core from the other worker's compiled time loop (measured: two parallel li2017 runs at
+    1.4× real time each, against 16× with one BLAS thread). The caller's own environment
+    is restored afterwards."""
+    if not active:
+        yield
+        return
+    saved = {name: os.environ.get(name) for name in _BLAS_THREADS}
+    os.environ.update(dict.fromkeys(_BLAS_THREADS, "1"))
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def check_sweep(
+    gearset: GearSet, spec: SweepSpec, directory: str | Path, *, workers: int = 1,
+    force: bool = False,
+) -> tuple[list[str], list[SweepCase], Path]:  # fmt: skip
+    """Check a sweep before it runs (see :func:`run_sweep`): the channels it writes, its
+    simulations and its directory, or a :class:`SweepError`."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise SweepError(f"sweep: workers must be a whole number of processes ≥ 1, got {workers!r}")
+    channels = _check(gearset, spec)
+    cases = sweep_cases(spec)
+    out = Path(directory)
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"sweep: {out} exists and is not a directory")
+    names = [MANIFEST, *(n for c in cases for n in c.record_names)]
+    clashes = [n for n in names if (out / n).exists()]
+    if clashes and not force:
+        shown = ", ".join(clashes[:3]) + (
+            f" and {len(clashes) - 3} more" if len(clashes) > 3 else ""
+        )
+        raise SweepError(
+            f"sweep: {out} already holds {shown}; choose another directory or allow "
+            "overwriting (--force)"
+        )
+    return channels, cases, out
+
+
+def run_sweep(
+    gearset: GearSet,
+    spec: SweepSpec,
+    directory: str | Path,
+    *,
+    workers: int = 1,
+    force: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> SweepResult:
+    """Simulate every case of ``spec`` and write its records and ``manifest.csv``.
+
+    Parameters
+    ----------
+    gearset
+        The gear set; the sweep sets its operating point.
+    spec
+        The grid and record settings.
+    directory
+        Where the records and the manifest go (created if missing).
+    workers
+        Processes that simulate in parallel (Dask's process scheduler); 1 runs them here,
+        one after another.
+    force
+        Overwrite records and a manifest that are already there; without it, the sweep
+        refuses to start and names them.
+    progress
+        Called with (simulations done, simulations in all) as they finish.
+
+    Raises
+    ------
+    SweepError
+        For a bad fault, channel, sampling frequency or worker count, or files in the way;
+        checked before anything is simulated or written.
+    """
+    import dask
+    from dask.callbacks import Callback
+
+    channels, cases, out = check_sweep(gearset, spec, directory, workers=workers, force=force)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    tasks = [dask.delayed(_simulate_case, pure=False)(c, gearset, spec, channels, str(out))
+             for c in cases]  # fmt: skip
+    ours = {t.key for t in tasks}
+    done = [0]
+
+    class _Progress(Callback):
+        def _posttask(self, key, result, dsk, state, worker_id):
+            if key in ours and progress is not None:
+                done[0] += 1
+                progress(done[0], len(cases))
+
+    scheduler = "processes" if workers > 1 else "synchronous"
+    with _Progress(), _single_threaded_blas(workers > 1):
+        per_case = dask.compute(*tasks, scheduler=scheduler, num_workers=workers)
+    rows = [row for case_rows in per_case for row in case_rows]
+    with (out / MANIFEST).open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=MANIFEST_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    return SweepResult(out, rows, len(cases), time.perf_counter() - started)

@@ -1,0 +1,153 @@
+"""Simulated datasets: the grid, the labelled records and the manifest of a sweep."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from epicycle.cli import app
+from epicycle.dynamics.integrate import simulate
+from epicycle.faults import parse_fault
+from epicycle.signal.io import read_signal
+from epicycle.sweep import (
+    MANIFEST,
+    SweepError,
+    SweepSpec,
+    fault_labels,
+    run_sweep,
+    sweep_cases,
+)
+
+#: Short records: the sweep's bookkeeping is under test, not the dynamics.
+SHORT = {"duration_s": 0.1, "settle_s": 0.02}
+
+
+def _manifest(directory):
+    with (directory / MANIFEST).open() as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_each_fault_and_operating_point_is_one_simulation_with_its_noise_variants():
+    spec = SweepSpec.checked(faults=["healthy", "missing_tooth:p1_1"], speeds_rpm=[400, 700],
+                             loads_nm=[200], snr_db=[None, 10], repeats=2, **SHORT)  # fmt: skip
+    cases = sweep_cases(spec)
+    assert [(c.fault, c.speed_rpm) for c in cases] == [
+        (None, 400), (None, 700), ("missing_tooth:p1_1", 400), ("missing_tooth:p1_1", 700),
+    ]  # fmt: skip
+    # noise-free once, then two seeds of 10 dB
+    assert cases[0].noise == ((None, 0), (10, 0), (10, 1))
+    names = [n for c in cases for n in c.record_names]
+    assert len(names) == len(set(names)) == 12
+    assert names[3] == "0001_healthy_700rpm_200Nm_clean_s0.h5"
+    assert names[-1] == "0003_missing_tooth-p1_1_700rpm_200Nm_snr10_s1.h5"
+
+
+def test_labels_name_the_damaged_member_and_its_stage(li2017):
+    def labels(spec):
+        return fault_labels(parse_fault(spec, li2017), li2017)
+
+    assert labels("missing_tooth:p1_3") == ("p1", "1")
+    assert labels("missing_tooth:p2r_2") == ("p2r", "2")
+    assert labels("missing_tooth:s2") == ("s2", "2")
+    assert labels("missing_tooth:r:stage=1") == ("r", "1")
+    assert fault_labels(None, li2017) == ("none", "")
+
+
+def test_a_sweep_writes_labelled_records_that_are_the_simulations(li2017, tmp_path):
+    spec = SweepSpec.checked(faults=["healthy", "missing_tooth:p2r_1"], speeds_rpm=[700],
+                             loads_nm=[150], snr_db=[None, 20], **SHORT)  # fmt: skip
+    seen = []
+    result = run_sweep(li2017, spec, tmp_path, progress=lambda done, total: seen.append(done))
+    assert (result.simulations, len(result.rows), seen) == (2, 4, [1, 2])
+    rows = _manifest(tmp_path)
+    assert [(r["fault"], r["member"], r["stage"], r["snr_db"]) for r in rows] == [
+        ("healthy", "none", "", ""), ("healthy", "none", "", "20.0"),
+        ("missing_tooth:p2r_1", "p2r", "2", ""), ("missing_tooth:p2r_1", "p2r", "2", "20.0"),
+    ]  # fmt: skip
+    assert all(r["speed_rpm"] == "700.0" and r["load_nm"] == "150.0" for r in rows)
+    # the noisy damaged record is the direct simulation at that point with seed 0
+    at = li2017.with_operating(input_speed_rpm=700, load_torque_nm=150)
+    direct = simulate(at, 0.1, settle_s=0.02, faults=[parse_fault("missing_tooth:p2r_1", at)])
+    expected = direct.with_noise(20.0, 0).channel("rot_acc:r")
+    record = read_signal(tmp_path / rows[3]["record"])
+    assert (record.fs_hz, record.channel) == (5120.0, "rot_acc:r")
+    np.testing.assert_allclose(record.x, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+
+
+def test_parallel_workers_write_the_same_dataset(li2017, tmp_path):
+    spec = SweepSpec.checked(faults=["healthy", "missing_tooth:p1_1"], speeds_rpm=[700],
+                             loads_nm=[200], **SHORT)  # fmt: skip
+    run_sweep(li2017, spec, tmp_path / "one")
+    run_sweep(li2017, spec, tmp_path / "two", workers=2)
+    one, two = _manifest(tmp_path / "one"), _manifest(tmp_path / "two")
+    assert one == two
+    for row in one:
+        a = read_signal(tmp_path / "one" / row["record"]).x
+        b = read_signal(tmp_path / "two" / row["record"]).x
+        # the same computation; single-precision sums may group differently in another
+        # process's buffers
+        assert np.sqrt(np.mean((a - b) ** 2) / np.mean(a**2)) < 1e-5
+
+
+def test_an_existing_dataset_is_kept_unless_overwriting_is_asked(li2017, tmp_path):
+    spec = SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], **SHORT)
+    run_sweep(li2017, spec, tmp_path)
+    written = (tmp_path / MANIFEST).stat().st_mtime_ns
+    with pytest.raises(SweepError, match=r"already holds manifest\.csv, 0000_healthy"):
+        run_sweep(li2017, spec, tmp_path)
+    assert (tmp_path / MANIFEST).stat().st_mtime_ns == written
+    run_sweep(li2017, spec, tmp_path, force=True)
+    assert len(_manifest(tmp_path)) == 1
+
+
+@pytest.mark.parametrize(
+    ("fields", "says"),
+    [
+        ({"faults": ["missing_tooth:p9_1"]}, "faults: fault 'missing_tooth:p9_1': no gear"),
+        ({"faults": ["healthy", None]}, "faults: faults has repeated entries"),
+        ({"speeds_rpm": [700, 700]}, "speeds_rpm: speeds_rpm has repeated values"),
+        ({"speeds_rpm": [0]}, "speeds_rpm: input speeds must be non-zero"),
+        ({"loads_nm": [-1]}, "loads_nm: load torques must be 0 N·m or more"),
+        ({"snr_db": [float("nan")]}, "snr_db: snr_db must be finite numbers"),
+        ({"repeats": 3}, "repeats: more than one repetition needs measurement noise"),
+        ({"duration_s": 0}, "duration_s: Input should be greater than 0"),
+        ({"fs_hz": 300.0}, "cannot show the mesh frequency"),
+        ({"channels": ["nope"]}, "channels: unknown channel 'nope'"),
+        ({"colour": "red"}, "colour: Extra inputs are not permitted"),
+    ],
+)
+def test_bad_sweeps_are_refused_before_anything_is_written(li2017, tmp_path, fields, says):
+    out = tmp_path / "dataset"
+    with pytest.raises(SweepError, match=says):
+        spec = SweepSpec.checked(**{"speeds_rpm": [700], "loads_nm": [200], **SHORT, **fields})
+        run_sweep(li2017, spec, out)
+    assert not out.exists()
+
+
+def test_a_worker_count_below_one_is_refused(li2017, tmp_path):
+    spec = SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], **SHORT)
+    with pytest.raises(SweepError, match="workers must be a whole number"):
+        run_sweep(li2017, spec, tmp_path / "d", workers=0)
+
+
+runner = CliRunner()
+
+
+def test_the_sweep_command_writes_the_dataset_and_refuses_bad_input(tmp_path):
+    out = tmp_path / "dataset"
+    args = ["sweep", str(out), "--fault", "healthy", "--fault", "missing_tooth:p2s_1",
+            "--speed", "500", "--snr", "none", "--snr", "5", "--duration", "0.1",
+            "--settle", "0.02"]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "4 (2 simulations)" in result.output
+    assert [r["member"] for r in _manifest(out)] == ["none", "none", "p2s", "p2s"]
+    again = runner.invoke(app, args)
+    assert again.exit_code == 2
+    assert "already holds manifest.csv" in again.output.replace("\n", "")
+    bad = runner.invoke(app, ["sweep", str(tmp_path / "x"), "--snr", "loud"])
+    assert bad.exit_code == 2
+    assert "--snr must be a number of dB or 'none', got 'loud'" in bad.output
