@@ -21,6 +21,7 @@ import csv
 import itertools
 import math
 import os
+import re
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -153,7 +154,8 @@ class SweepCase:
 
     def record_name(self, snr_db: float | None, seed: int) -> str:
         """File name of one record, e.g. ``0003_missing_tooth-p1_1_700rpm_200Nm_snr10_s0.h5``."""
-        fault = "healthy" if self.fault is None else self.fault.replace(":", "-").replace("=", "")
+        text = "healthy" if self.fault is None else self.fault.replace(":", "-")
+        fault = re.sub(r"[^A-Za-z0-9_.-]", "", text)  # a file name on any system
         snr = "clean" if snr_db is None else f"snr{snr_db:g}"
         return f"{self.index:04d}_{fault}_{self.speed_rpm:g}rpm_{self.load_nm:g}Nm_{snr}_s{seed}.h5"
 
