@@ -92,11 +92,40 @@ def test_parallel_workers_write_the_same_dataset(li2017, tmp_path):
         assert np.sqrt(np.mean((a - b) ** 2) / np.mean(a**2)) < 1e-5
 
 
+def test_a_resumed_sweep_runs_only_the_simulations_whose_records_are_missing(li2017, tmp_path):
+    spec = SweepSpec.checked(faults=["healthy", "missing_tooth:p1_1"], speeds_rpm=[700],
+                             loads_nm=[200], snr_db=[None, 10], **SHORT)  # fmt: skip
+    first = run_sweep(li2017, spec, tmp_path)
+    damaged = [tmp_path / r["record"] for r in first.rows if r["member"] == "p1"]
+    kept = tmp_path / first.rows[0]["record"]
+    written = kept.stat().st_mtime_ns
+    damaged[1].unlink()  # as if the run had stopped while writing that case
+    again = run_sweep(li2017, spec, tmp_path, resume=True)
+    assert again.simulations == 1
+    assert kept.stat().st_mtime_ns == written
+    assert all(p.exists() for p in damaged)
+    assert again.rows == first.rows
+    assert [r["record"] for r in _manifest(tmp_path)] == [r["record"] for r in first.rows]
+    assert not list(tmp_path.glob(".*partial*"))
+    with pytest.raises(SweepError, match=r"either force \(overwrite\) or resume"):
+        run_sweep(li2017, spec, tmp_path, force=True, resume=True)
+    # records of other settings are not taken for this sweep's
+    longer = spec.model_copy(update={"duration_s": 0.2})
+    with pytest.raises(SweepError, match=r"the sweep differs \(duration_s: 0.1 then, 0.2 now\)"):
+        run_sweep(li2017, longer, tmp_path, resume=True)
+    faster = li2017.with_operating(input_speed_rpm=900)
+    with pytest.raises(SweepError, match="another gear-set description"):
+        run_sweep(faster, spec, tmp_path, resume=True)
+    (tmp_path / "sweep.json").unlink()
+    with pytest.raises(SweepError, match=r"sweep\.json is missing or unreadable"):
+        run_sweep(li2017, spec, tmp_path, resume=True)
+
+
 def test_an_existing_dataset_is_kept_unless_overwriting_is_asked(li2017, tmp_path):
     spec = SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], **SHORT)
     run_sweep(li2017, spec, tmp_path)
     written = (tmp_path / MANIFEST).stat().st_mtime_ns
-    with pytest.raises(SweepError, match=r"already holds manifest\.csv, 0000_healthy"):
+    with pytest.raises(SweepError, match=r"already holds manifest\.csv, sweep\.json, 0000_healthy"):
         run_sweep(li2017, spec, tmp_path)
     assert (tmp_path / MANIFEST).stat().st_mtime_ns == written
     run_sweep(li2017, spec, tmp_path, force=True)
@@ -143,7 +172,7 @@ def test_the_sweep_command_writes_the_dataset_and_refuses_bad_input(tmp_path):
             "--settle", "0.02"]  # fmt: skip
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
-    assert "4 (2 simulations)" in result.output
+    assert "4 (2 simulations run)" in result.output
     assert [r["member"] for r in _manifest(out)] == ["none", "none", "p2s", "p2s"]
     again = runner.invoke(app, args)
     assert again.exit_code == 2

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import itertools
+import json
 import math
 import os
 import re
@@ -39,6 +40,8 @@ __all__ = [
 ]  # fmt: skip
 
 MANIFEST = "manifest.csv"
+#: The gear set and the sweep spec a directory's records were made with (for ``resume``).
+SPEC_FILE = "sweep.json"
 MANIFEST_COLUMNS = (
     "record", "fault", "member", "stage", "speed_rpm", "load_nm", "snr_db", "seed",
     "duration_s", "fs_hz", "channels",
@@ -192,7 +195,8 @@ def fault_labels(fault: ToothFault | None, gearset: GearSet) -> tuple[str, str]:
 
 @dataclass(frozen=True)
 class SweepResult:
-    """What a sweep wrote: the manifest rows (one per record) and where."""
+    """What a sweep wrote: the manifest rows (one per record), where, and how many
+    simulations it ran (fewer than the grid's when it resumed)."""
 
     directory: Path
     rows: list[dict]
@@ -204,26 +208,39 @@ class SweepResult:
         return self.directory / MANIFEST
 
 
+def _case_rows(case: SweepCase, gearset: GearSet, spec: SweepSpec,
+               channels: list[str]) -> list[dict]:  # fmt: skip
+    """The manifest rows of a case's records."""
+    faults = [] if case.fault is None else [parse_fault(case.fault, gearset)]
+    member, stage = fault_labels(faults[0] if faults else None, gearset)
+    return [
+        {
+            "record": name, "fault": case.fault or "healthy", "member": member,
+            "stage": stage, "speed_rpm": case.speed_rpm, "load_nm": case.load_nm,
+            "snr_db": "" if snr is None else snr, "seed": seed,
+            "duration_s": spec.duration_s, "fs_hz": spec.fs_hz, "channels": ";".join(channels),
+        }
+        for (snr, seed), name in zip(case.noise, case.record_names, strict=True)
+    ]  # fmt: skip
+
+
 def _simulate_case(case: SweepCase, gearset: GearSet, spec: SweepSpec, channels: list[str],
                    directory: str) -> list[dict]:  # fmt: skip
-    """Run one simulation and write its records (in a worker process)."""
+    """Run one simulation and write its records (in a worker process). Each record is
+    written under a temporary name and then renamed, so a record that exists is whole
+    (an interrupted sweep leaves no half-written file for ``resume`` to trust)."""
     from epicycle.dynamics.integrate import simulate
 
     gs = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
     faults = [] if case.fault is None else [parse_fault(case.fault, gs)]
     response = simulate(gs, spec.duration_s, fs_hz=spec.fs_hz, faults=faults,
                         settle_s=spec.settle_s)  # fmt: skip
-    member, stage = fault_labels(faults[0] if faults else None, gs)
-    rows = []
     for (snr, seed), name in zip(case.noise, case.record_names, strict=True):
-        response.with_noise(snr, seed).save(Path(directory) / name, channels, states=False)
-        rows.append({
-            "record": name, "fault": case.fault or "healthy", "member": member,
-            "stage": stage, "speed_rpm": case.speed_rpm, "load_nm": case.load_nm,
-            "snr_db": "" if snr is None else snr, "seed": seed,
-            "duration_s": spec.duration_s, "fs_hz": spec.fs_hz, "channels": ";".join(channels),
-        })  # fmt: skip
-    return rows
+        final = Path(directory) / name
+        partial = final.with_name(f".{name}.partial.h5")
+        response.with_noise(snr, seed).save(partial, channels, states=False)
+        os.replace(partial, final)
+    return _case_rows(case, gs, spec, channels)
 
 
 def _check(gearset: GearSet, spec: SweepSpec) -> list[str]:
@@ -283,10 +300,12 @@ def _single_threaded_blas(active: bool):
 
 def check_sweep(
     gearset: GearSet, spec: SweepSpec, directory: str | Path, *, workers: int = 1,
-    force: bool = False,
+    force: bool = False, resume: bool = False,
 ) -> tuple[list[str], list[SweepCase], Path]:  # fmt: skip
     """Check a sweep before it runs (see :func:`run_sweep`): the channels it writes, its
     simulations and its directory, or a :class:`SweepError`."""
+    if force and resume:
+        raise SweepError("sweep: give either force (overwrite) or resume (keep), not both")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise SweepError(f"sweep: workers must be a whole number of processes ≥ 1, got {workers!r}")
     channels = _check(gearset, spec)
@@ -294,17 +313,43 @@ def check_sweep(
     out = Path(directory)
     if out.exists() and not out.is_dir():
         raise SweepError(f"sweep: {out} exists and is not a directory")
-    names = [MANIFEST, *(n for c in cases for n in c.record_names)]
+    names = [MANIFEST, SPEC_FILE, *(n for c in cases for n in c.record_names)]
     clashes = [n for n in names if (out / n).exists()]
-    if clashes and not force:
+    if clashes and not (force or resume):
         shown = ", ".join(clashes[:3]) + (
             f" and {len(clashes) - 3} more" if len(clashes) > 3 else ""
         )
         raise SweepError(
-            f"sweep: {out} already holds {shown}; choose another directory or allow "
-            "overwriting (--force)"
+            f"sweep: {out} already holds {shown}; choose another directory, allow "
+            "overwriting (--force) or keep what is there and run the rest (--resume)"
         )
+    if resume and clashes:
+        _check_resumable(out, gearset, spec)
     return channels, cases, out
+
+
+def _provenance(gearset: GearSet, spec: SweepSpec) -> dict:
+    return {"gearset": gearset.spec.model_dump(mode="json"), "sweep": spec.model_dump(mode="json")}
+
+
+def _check_resumable(out: Path, gearset: GearSet, spec: SweepSpec) -> None:
+    """The records in ``out`` were made by this very sweep of this gear set."""
+    try:
+        made = json.loads((out / SPEC_FILE).read_text())
+    except (OSError, ValueError):
+        raise SweepError(
+            f"sweep: cannot resume in {out}: its {SPEC_FILE} is missing or unreadable, so "
+            "nothing says how the records there were made"
+        ) from None
+    now = _provenance(gearset, spec)
+    if made.get("gearset") != now["gearset"]:
+        raise SweepError(f"sweep: cannot resume in {out}: its records are of another gear-set "
+                         "description")  # fmt: skip
+    before = made.get("sweep", {})
+    changed = sorted(k for k in now["sweep"] if before.get(k) != now["sweep"][k])
+    if changed:
+        shown = "; ".join(f"{k}: {before.get(k)!r} then, {now['sweep'][k]!r} now" for k in changed)
+        raise SweepError(f"sweep: cannot resume in {out}: the sweep differs ({shown})")
 
 
 def run_sweep(
@@ -314,6 +359,7 @@ def run_sweep(
     *,
     workers: int = 1,
     force: bool = False,
+    resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> SweepResult:
     """Simulate every case of ``spec`` and write its records and ``manifest.csv``.
@@ -330,10 +376,13 @@ def run_sweep(
         Processes that simulate in parallel (Dask's process scheduler); 1 runs them here,
         one after another.
     force
-        Overwrite records and a manifest that are already there; without it, the sweep
-        refuses to start and names them.
+        Overwrite records and a manifest that are already there; without it (or
+        ``resume``), the sweep refuses to start and names them.
+    resume
+        Keep the simulations whose records are all there (from an interrupted run of the
+        same sweep) and run the others; the manifest lists them all.
     progress
-        Called with (simulations done, simulations in all) as they finish.
+        Called with (simulations done, simulations to run) as they finish.
 
     Raises
     ------
@@ -344,11 +393,15 @@ def run_sweep(
     import dask
     from dask.callbacks import Callback
 
-    channels, cases, out = check_sweep(gearset, spec, directory, workers=workers, force=force)
+    channels, cases, out = check_sweep(gearset, spec, directory, workers=workers, force=force,
+                                       resume=resume)  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
+    (out / SPEC_FILE).write_text(json.dumps(_provenance(gearset, spec), indent=1))
     started = time.perf_counter()
+    kept = {c.index for c in cases if resume and all((out / n).exists() for n in c.record_names)}
+    todo = [c for c in cases if c.index not in kept]
     tasks = [dask.delayed(_simulate_case, pure=False)(c, gearset, spec, channels, str(out))
-             for c in cases]  # fmt: skip
+             for c in todo]  # fmt: skip
     ours = {t.key for t in tasks}
     done = [0]
 
@@ -356,14 +409,22 @@ def run_sweep(
         def _posttask(self, key, result, dsk, state, worker_id):
             if key in ours and progress is not None:
                 done[0] += 1
-                progress(done[0], len(cases))
+                progress(done[0], len(todo))
 
     scheduler = "processes" if workers > 1 else "synchronous"
     with _Progress(), _single_threaded_blas(workers > 1):
-        per_case = dask.compute(*tasks, scheduler=scheduler, num_workers=workers)
-    rows = [row for case_rows in per_case for row in case_rows]
+        ran = dict(zip((c.index for c in todo),
+                       dask.compute(*tasks, scheduler=scheduler, num_workers=workers),
+                       strict=True))  # fmt: skip
+    rows = []
+    for case in cases:
+        if case.index in ran:
+            rows.extend(ran[case.index])
+        else:
+            at = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
+            rows.extend(_case_rows(case, at, spec, channels))
     with (out / MANIFEST).open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=MANIFEST_COLUMNS)
         writer.writeheader()
         writer.writerows(rows)
-    return SweepResult(out, rows, len(cases), time.perf_counter() - started)
+    return SweepResult(out, rows, len(todo), time.perf_counter() - started)

@@ -69,6 +69,12 @@ def sweep(
     ] = None,
     workers: Annotated[int, typer.Option(help="Simulations run in parallel (processes).")] = 1,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing records.")] = False,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume", help="Keep the records already written by this sweep; run the rest."
+        ),
+    ] = False,
 ) -> None:
     """Simulate every fault at every operating point into labelled HDF5 records and a
     manifest (manifest.csv: file, fault, damaged member and stage, speed, load, SNR, seed)."""
@@ -87,17 +93,17 @@ def sweep(
             snr_db=_snrs(snr), repeats=repeats, duration_s=duration, fs_hz=fs,
             settle_s=settle, channels=channel,
         )  # fmt: skip
-        check_sweep(gs, spec, out, workers=workers, force=force)
+        check_sweep(gs, spec, out, workers=workers, force=force, resume=resume)
         with Progress(transient=True) as bar:
             task = bar.add_task("simulating", total=None)
             result = run_sweep(
-                gs, spec, out, workers=workers, force=force,
+                gs, spec, out, workers=workers, force=force, resume=resume,
                 progress=lambda done, total: bar.update(task, completed=done, total=total),
             )  # fmt: skip
     except SweepError as exc:
         raise fail(str(exc)) from None
     table = Table(title=f"{gs.name}: sweep into {out}", show_header=False)
-    table.add_row("records", f"{len(result.rows)} ({result.simulations} simulations)")
+    table.add_row("records", f"{len(result.rows)} ({result.simulations} simulations run)")
     table.add_row("grid", f"{len(spec.faults)} faults × {len(spec.speeds_rpm)} speeds × "
                   f"{len(spec.loads_nm)} loads × {len(spec.snr_db)} SNRs")  # fmt: skip
     table.add_row(
