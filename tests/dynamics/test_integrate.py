@@ -110,6 +110,8 @@ def test_the_record_does_not_depend_on_how_the_run_is_chunked(li2017, precision,
     for signal in ("acceleration", "displacement", "velocity", "mesh_force"):
         a, b = getattr(one, signal), getattr(many, signal)
         assert np.sqrt(np.mean((a - b) ** 2) / np.mean(a**2)) < tolerance
+    # the time stepping is timed apart from the set-up, and is part of the wall time
+    assert 0 < many.solver["stepping_s"] < many.solver["wall_time_s"]
 
 
 def test_no_drift_of_the_rigid_body_rotation(li2017, model):

@@ -136,10 +136,12 @@ def simulate(
             f"{info['step_s'] * 1e6:.2f} µs ({info['substeps']} per sample), "
             f"highest mode {info['highest_frequency_hz']:.0f} Hz, {info['precision']} precision",
         )
-    table.add_row(
-        "wall time",
-        f"{info['wall_time_s']:.2f} s ({duration / info['wall_time_s']:.1f}× real time)",
-    )
+    wall = f"{info['wall_time_s']:.2f} s ({duration / info['wall_time_s']:.1f}× real time)"
+    if "stepping_s" in info:
+        # the rest is set-up: the stiffness tables, the step, loading the compiled kernel
+        wall += (f"; time stepping {info['stepping_s']:.2f} s "
+                 f"({(duration + settle) / info['stepping_s']:.1f}×)")  # fmt: skip
+    table.add_row("wall time", wall)
     for name in channels:
         x = response.channel(name)
         table.add_row(name, f"RMS {np.sqrt(np.mean(x**2)):.4g}, peak {np.abs(x).max():.4g}")

@@ -437,11 +437,14 @@ def simulate(
         fir = output_filter(choice.substeps) if anti_alias else np.ones(1)
         # a response 1e4 times the static deflection has diverged
         limit = 1e4 * max(np.abs(q0).max(), np.abs(q_static).max(), 1e-9)
-        out = _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz,
-                            fir, limit, *ripple, precision)  # fmt: skip
+        *out, stepping_s = _run_compiled(
+            model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_hz, fir, limit,
+            *ripple, precision,
+        )  # fmt: skip
         info = {"method": SCHEME_NAMES[method], "step_s": choice.step_s,
                 "substeps": choice.substeps, "precision": precision,
-                "highest_frequency_hz": choice.highest_frequency_hz}  # fmt: skip
+                "highest_frequency_hz": choice.highest_frequency_hz,
+                "stepping_s": stepping_s}  # fmt: skip
     else:
         # Sampled at the default scheme's internal rate and filtered the same way, so
         # that the two paths give comparable accelerations.
@@ -555,9 +558,8 @@ def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs
     delay = (fir.size - 1) // 2
     total = (n_out - 1) * choice.substeps + delay
     chunk = max(1, round(chunk_s * fs_hz) * choice.substeps)
-    first = 0
-    while first < total:
-        last = min(total, first + chunk)
+
+    def advance(first: int, last: int) -> None:
         status = run(t0, choice.step_s, choice.beta, first, last, choice.substeps, n_out, q, v,
                      a, ring, k_now, *meshes, model.mesh_damping, arrays.k_ref,
                      *operators, plan, fir,
@@ -568,10 +570,19 @@ def _run_compiled(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs
                 "displacements grew without bound); nothing was written. Check the supports "
                 "and the step"
             )
+
+    # Step 0 alone (it only writes the first output sample, which the run rewrites the
+    # same) loads the compiled kernel from Numba's cache before the clock starts.
+    advance(0, 0)
+    clock = time.perf_counter()
+    first = 0
+    while first < total:
+        last = min(total, first + chunk)
+        advance(first, last)
         first = last
         if progress is not None:
             progress(min(1.0, first / total))
-    return out_q, out_v, out_a, out_f
+    return out_q, out_v, out_a, out_f, time.perf_counter() - clock
 
 
 def _run_solve_ivp(model, t0, n_out, fs_hz, q0, v0, method, rtol, atol, progress, substeps,
