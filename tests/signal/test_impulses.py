@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from epicycle.signal.impulses import find_impulse_pairs
+from epicycle.signal.impulses import _kernel_density, find_impulse_pairs
 
 FS = 5120.0
 
@@ -86,3 +88,19 @@ def test_bad_signals():
     noise = np.abs(np.random.default_rng(0).normal(size=20000))
     with pytest.raises(ValueError, match="impulses stand out"):
         find_impulse_pairs(noise, FS, period_range_s=(0.05, 0.1), threshold=50.0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 400))
+def test_the_binned_kernel_density_is_the_sum_of_its_kernels(seed, count):
+    # Impulse lags or phases anywhere on a quarter-width grid: the binned density stays
+    # within 1 % of the direct Gaussian sum's peak (an isolated kernel midway between
+    # nodes loses 1 − exp(−1/128) = 0.78 % of its own).
+    rng = np.random.default_rng(seed)
+    width = 2e-4
+    grid = np.arange(0.05, 0.08, width / 4)
+    values = rng.uniform(0.05, 0.08, count)
+    weights = rng.uniform(0.1, 1.0, count)
+    direct = np.sum(weights[:, None] * np.exp(-0.5 * ((grid - values[:, None]) / width) ** 2), 0)
+    binned = _kernel_density(values, weights, grid, width)
+    assert np.abs(binned - direct).max() <= 1e-2 * direct.max()

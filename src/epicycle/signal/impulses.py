@@ -87,14 +87,35 @@ def impulse_times(
     return peaks / fs, props["peak_heights"]
 
 
-def _kernel_density(values, weights, grid, width, chunk: int = 512):
-    """Sum of Gaussian kernels (σ = ``width``) at ``values`` with ``weights``, on ``grid``."""
-    out = np.zeros_like(grid)
-    for start in range(0, values.size, chunk):
-        v = values[start : start + chunk, None]
-        w = weights[start : start + chunk, None]
-        out += np.sum(w * np.exp(-0.5 * ((grid[None, :] - v) / width) ** 2), axis=0)
-    return out
+#: Kernels are cut at this many widths (the tail beyond is below 4e-6 of the peak).
+KERNEL_REACH = 5.0
+
+
+def _kernel_density(values, weights, grid, width):
+    """Sum of Gaussian kernels (σ = ``width``) at ``values`` with ``weights``, on the
+    uniform ``grid`` (spacing well under ``width``).
+
+    The weights are shared linearly between the two nearest nodes of the grid extended by
+    the kernel's reach, and the result convolved with the sampled kernel: O(values + grid
+    × reach) instead of O(values × grid), which on a 10-minute record was most of the
+    diagnosis' time. Binning smooths the density by a triangle one spacing wide: an
+    isolated kernel midway between two nodes keeps its position and loses at most
+    1 − exp(−(spacing/width)²/8) of its peak (0.8 % at the quarter-width spacing used
+    here).
+    """
+    step = float(grid[1] - grid[0])
+    reach = math.ceil(KERNEL_REACH * width / step)
+    size = grid.size + 2 * reach
+    position = (np.asarray(values, dtype=float) - grid[0]) / step + reach
+    inside = (position >= 0) & (position < size - 1)
+    node = np.floor(position[inside]).astype(np.int64)
+    share = position[inside] - node
+    w = np.asarray(weights, dtype=float)[inside]
+    binned = np.bincount(node, w * (1.0 - share), minlength=size) + np.bincount(
+        node + 1, w * share, minlength=size
+    )
+    kernel = np.exp(-0.5 * (np.arange(-reach, reach + 1) * step / width) ** 2)
+    return np.convolve(binned, kernel, mode="same")[reach : reach + grid.size]
 
 
 def _pairs_within(times: NDArray, max_lag: float) -> tuple[NDArray, NDArray]:
