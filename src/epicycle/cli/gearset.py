@@ -33,6 +33,14 @@ def _deg(rad: float) -> str:
     return f"{math.degrees(rad):.3f}"
 
 
+def _table(title: str, columns: tuple[str, ...], text: tuple[str, ...]) -> Table:
+    """A table with ``columns``, the ``text`` ones left-justified and the numbers right."""
+    table = Table(title=title)
+    for col in columns:
+        table.add_column(col, justify="left" if col in text else "right")
+    return table
+
+
 def _tables(summary: dict[str, Any]) -> list[Table]:
     op = summary["operating"]
     head = Table(title=f"Gear set {summary['gearset']['name']}", show_header=False)
@@ -47,16 +55,11 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
     head.add_row("output", f"{op['output']}, load {op['load_torque_nm']:.6g} N·m")
     head.add_row("ratio", f"{op['ratio']:.4f}")
 
-    members = Table(title="Members")
-    for col in (
-        "member",
-        "kind",
-        "speed (Hz)",
-        "speed (r/min)",
-        "rel. carrier (Hz)",
-        "torque (N·m)",
-    ):
-        members.add_column(col, justify="left" if col in ("member", "kind") else "right")
+    members = _table(
+        "Members",
+        ("member", "kind", "speed (Hz)", "speed (r/min)", "rel. carrier (Hz)", "torque (N·m)"),
+        text=("member", "kind"),
+    )
     for name, m in summary["members"].items():
         members.add_row(
             name,
@@ -67,17 +70,12 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             f"{m['torque_nm']:.2f}",
         )
 
-    stages = Table(title="Stages")
-    for col in (
-        "stage",
-        "kind",
-        "planets",
-        "mesh freq. (Hz)",
-        "mesh period (s)",
-        "Willis ratio",
-        "carrier-frame drive",
-    ):
-        stages.add_column(col, justify="left" if col in ("stage", "kind") else "right")
+    stages = _table(
+        "Stages",
+        ("stage", "kind", "planets", "mesh freq. (Hz)", "mesh period (s)", "Willis ratio",
+         "carrier-frame drive"),
+        text=("stage", "kind"),
+    )  # fmt: skip
     for sid, s in summary["stages"].items():
         stages.add_row(
             sid,
@@ -89,9 +87,11 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             "sun → ring" if s["sun_drives_in_carrier_frame"] else "ring → sun",
         )
 
-    meshes = Table(title="Meshes")
-    for col in ("mesh", "stage", "kind", "centre dist. (mm)", "α_w (°)", "contact ratio"):
-        meshes.add_column(col, justify="left" if col in ("mesh", "kind") else "right")
+    meshes = _table(
+        "Meshes",
+        ("mesh", "stage", "kind", "centre dist. (mm)", "α_w (°)", "contact ratio"),
+        text=("mesh", "kind"),
+    )
     for name, m in summary["meshes"].items():
         meshes.add_row(
             name,
@@ -102,24 +102,16 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             f"{m['contact_ratio']:.3f}",
         )
 
-    faults = Table(title="Fault characteristic frequencies")
-    faults.add_column("gear")
-    faults.add_column("frequency (Hz)", justify="right")
+    faults = _table("Fault characteristic frequencies", ("gear", "frequency (Hz)"), text=("gear",))
     for name, f in summary["fault_frequencies_hz"].items():
         faults.add_row(name, f"{f:.4f}")
 
-    timing = Table(title="Damaged planet tooth: meshes, interval and period")
-    for col in (
-        "planet",
-        "first → second mesh",
-        "interval (s)",
-        "impulses (s)",
-        "period (s)",
-        "contact (mesh periods)",
-    ):
-        timing.add_column(
-            col, justify="left" if col in ("planet", "first → second mesh") else "right"
-        )
+    timing = _table(
+        "Damaged planet tooth: meshes, interval and period",
+        ("planet", "first → second mesh", "interval (s)", "impulses (s)", "period (s)",
+         "contact (mesh periods)"),
+        text=("planet", "first → second mesh"),
+    )  # fmt: skip
     for name, t in summary["planet_fault_timing"].items():
         timing.add_row(
             name,
