@@ -64,8 +64,8 @@ STABILITY_SAMPLES = 8
 #: The output filter's cut-off as a fraction of the output sampling frequency.
 FILTER_CUTOFF = 0.42
 SOLVE_IVP_METHODS = ("BDF", "Radau", "LSODA")
-#: Precision of the compiled schemes' dense product and output filter (the state, the
-#: mesh forces and every sum of them are double throughout; see :func:`simulate`).
+#: Precision of the compiled schemes' dense product and output filter (the state, its
+#: update and the mesh forces are double either way; see :func:`simulate`).
 PRECISIONS = {"mixed": np.float32, "double": np.float64}
 
 

@@ -51,8 +51,9 @@ _FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 #: Rows of the dense solve handled together; its matrix is padded to a multiple of this.
 BLOCK = 8
-#: Doubles per vector register (AVX2); the dense matrix's columns are padded to a multiple
-#: of this, which spares the product a scalar remainder loop (~20 % of its time).
+#: Doubles per AVX2 vector register; the dense matrix's columns are padded to a multiple
+#: of this, which spares the product a scalar remainder loop (~20 % of its time). li2017's
+#: 93 columns become 96, also a whole number of single-precision vectors (eight floats).
 LANES = 4
 #: Steps whose mesh stiffnesses are looked up together (it depends on time only).
 STIFFNESS_BLOCK = 64
@@ -170,10 +171,9 @@ def run(
     they are rounded (the state and its update stay double). Taking z from q̂ rather than
     from 0 keeps the static load out of that product: it would otherwise be a large
     term cancelled by S F, and its rounding would be 100 times larger. ``rigid``
-    (``rigid_m`` = M·rigid) is a rigid-body mode removed
-    at every output step (empty when there is none): it has no force, so only round-off
-    puts it there. Returns −1 when all went well, else the output step at which |q|
-    exceeded ``limit`` or became NaN.
+    (``rigid_m`` = M·rigid) is a rigid-body mode removed at every output step (empty when
+    there is none): it has no force, so only round-off puts it there. Returns −1 when all
+    went well, else the output step at which |q| exceeded ``limit`` or became NaN.
     """
     (pitch, period, table_of, u_lo, du, npts, tables,
      dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple) = plan  # fmt: skip
@@ -243,7 +243,7 @@ def run(
                     out_mesh_force[sample, g] = k_now[g] * delta + c_mesh[g] * rate
         if step == last_step:
             break
-        # one Newmark step: predictor, the implicit part through `solve`, corrector
+        # one Newmark step: predictor, the implicit part through S, corrector
         for j in range(n):
             q[j] += h * v[j] + 0.5 * h * h * a[j]
             work[j] = q[j] - bh2 * a[j] - offset[j]
