@@ -51,7 +51,8 @@ def test_the_tracked_speed_follows_a_drawn_speed_profile():
         except ValueError:  # no order clear of its sidebands at this speed: no claim made
             continue
         inner = slice(int(0.5 * fs), -int(0.5 * fs))
-        errors.append(np.sqrt(np.mean((track.speed_hz[inner] - speed[inner]) ** 2)) / mean_hz)
+        tracked = track.speed_at(np.arange(speed.size) / fs)
+        errors.append(np.sqrt(np.mean((tracked[inner] - speed[inner]) ** 2)) / mean_hz)
         # the wander itself is 1-3 %: tracking takes out most of it
         assert errors[-1] < 0.01
     assert np.median(errors) < 0.005

@@ -18,7 +18,7 @@ from epicycle.diagnosis.features import (
 from epicycle.diagnosis.result import Diagnosis, Finding
 from epicycle.errors import EpicycleError
 from epicycle.signal.checks import SignalInputError, check_samples
-from epicycle.signal.speed import frame_speeds, track_speed
+from epicycle.signal.speed import speed_variation, track_speed
 from epicycle.signal.tsa import order_track, tacho_pulse_times
 
 __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
@@ -29,15 +29,15 @@ __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
 RESOLVING_BINS = 2.0
 PAIR_PERIODS = 8
 # Tacho-less speed tracking (signal/speed.py): the mesh harmonics and planet-pass sidebands
-# demodulated, the first frames looked at to decide whether the speed moves at all, the
-# speed range (5th-95th percentile of the frames, over the mean) above which the lines may
-# be smeared past the comb's search tolerance, and how much more the mesh band's power must
+# demodulated; whether the speed moves at all, from consecutive frames of the record's
+# middle (the speeds of those whose lines stand out of the noise must range, 5th-95th
+# percentile over the mean, over more than the comb's search tolerance before the lines
+# can be smeared past it); and how much more the mesh band's power must
 # gather into lines once resampled at the tracked angle for the tracked record to be used
 # (the smearing shown, not assumed: a wrong speed smears the lines further).
 TRACKED_MESH_HARMONICS = 4
 TRACKED_SIDEBANDS = 2
-SMEAR_FRAMES = 64
-SMEAR_SPEED_RANGE = 0.004
+SMEAR_SPEED_RANGE = SPEED_TOLERANCE
 SMEAR_LINE_GAIN = 1.5
 
 
@@ -164,27 +164,43 @@ def _speed_tracked(x, fs, gearset, label):
     """Without a tacho: ``x`` order tracked at the speed its mesh lines give, when they are
     smeared (the speed moves by more than the comb's tolerance and resampling at the
     tracked angle sharpens the lines); else ``x`` as it is. Returns what
-    :func:`_order_tracked` returns, the note None when nothing was done."""
+    :func:`_order_tracked` returns, the note None when the speed was not seen to move and
+    a finding saying so when it moved but could not be tracked."""
     input_hz, orders = _mesh_line_orders(gearset, fs)
     if not orders:
         return x, fs, gearset, None
     try:
-        _, first = frame_speeds(x, fs, speed_hz=input_hz, orders=orders, max_frames=SMEAR_FRAMES)
+        moves = speed_variation(x, fs, speed_hz=input_hz, orders=orders)
     except ValueError:
         return x, fs, gearset, None
-    spread = float(np.subtract(*np.percentile(first, [95, 5])) / np.mean(first))
-    if first.size < 3 or spread <= SMEAR_SPEED_RANGE:
+    if moves.spread <= SMEAR_SPEED_RANGE:
         return x, fs, gearset, None
+    moved = (
+        f"{label}: no tacho, and the mesh lines show the speed moving (over "
+        f"{100 * moves.spread:.2f} % of its mean in the {np.sum(moves.seen)} of "
+        f"{moves.seen.size} frames whose lines stand out of the noise)"
+    )
+
+    def untracked(why):
+        note = Finding("order tracking", f"{moved}, but {why}: analysed as it is, and the "
+                       "fault lines may be smeared past the comb's tolerance", supports=None,
+                       score=0.0)  # fmt: skip
+        return x, fs, gearset, note
+
     try:
         track = track_speed(x, fs, speed_hz=input_hz, orders=orders)
-        tracked = order_track(x, fs, speed_hz=track.speed_hz)
-    except ValueError:
-        return x, fs, gearset, None
+        tracked = order_track(x, fs, speed_hz=track.speed_at(np.arange(x.size) / fs))
+    except ValueError as exc:
+        return untracked(f"it could not be tracked ({exc})")
     mean_hz = track.mean_speed_hz
     if abs(mean_hz / input_hz - 1.0) > SPEED_TOLERANCE:
         # the speed stated is the record's mean: a track that disagrees has locked onto a
         # neighbouring line's series (the sideband lattices line up with a shifted speed)
-        return x, fs, gearset, None
+        return untracked(
+            f"the tracked mean speed ({60.0 * mean_hz:.1f} r/min) disagrees with the one "
+            f"stated ({60.0 * input_hz:.1f} r/min) by more than "
+            f"{100 * SPEED_TOLERANCE:.1f} %: the track is not trusted"
+        )
     fs_eq = tracked.samples_per_rev * mean_hz
     # the band of the mesh lines, in the record's frequencies and in the tracked record's
     band = (0.9 * min(orders) * input_hz, 1.1 * max(orders) * input_hz)
@@ -192,13 +208,16 @@ def _speed_tracked(x, fs, gearset, label):
     after = _concentration(tracked.x, fs_eq, tuple(f * mean_hz / input_hz for f in band))
     gain = after / before if before > 0 else 0.0
     if gain < SMEAR_LINE_GAIN:
-        return x, fs, gearset, None
+        return untracked(
+            f"resampling at the tracked angle gathered the mesh band's power only "
+            f"{gain:.2f}× more into lines (at least {SMEAR_LINE_GAIN:g}× is asked): the "
+            "track is not trusted"
+        )
     sign = 1.0 if gearset.spec.operating.input_speed >= 0 else -1.0
     tracked_set = gearset.with_operating(input_speed_rpm=sign * 60.0 * mean_hz)
     note = Finding(
         "order tracking",
-        f"{label}: no tacho, and the mesh lines are smeared (the speed moves over "
-        f"{100 * spread:.2f} % of its mean between frames): speed tracked from "
+        f"{moved}: speed tracked from "
         f"{track.orders.size} mesh lines (orders "
         f"{', '.join(f'{o:.2f}' for o in track.orders)}), mean {60.0 * mean_hz:.1f} r/min, "
         f"varying by {100 * track.variation:.2f} % peak to peak; resampled at "

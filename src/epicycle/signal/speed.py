@@ -7,11 +7,19 @@ is cos(2π o θ(t) + φ), θ the shaft angle in revolutions. Its phase, demodula
 give one estimate that holds when some lines are weak (Leclère, André, Antoni & Fierro
 2016, *MSSP* 81, "a multi-order probabilistic approach for IAS estimation"). The steps:
 
-1. **A first speed per frame.** Short frames (default 0.5 s) of the record; in each, the
-   speed in ±``max_deviation`` of the nominal one at which the candidate orders together
-   hold the most power (each over the frame's median level, so that orders where nothing
-   stands out of the noise cannot outvote one where a line does). Frame speeds are
-   median-smoothed and integrated into a first angle θ₀(t).
+0. **The band the lines need.** The record is low-passed and decimated (float32) to a rate
+   at which the highest candidate order, at the highest speed looked for, lies at 0.4 of
+   it: nothing above the lines is carried through the rest.
+1. **A first speed per frame, by continuity.** Short frames (default 0.5 s); in each, a
+   score of every speed in ±``max_deviation`` of the nominal one: the candidate orders'
+   powers (each over the frame's median level) summed with weights r/(1 + r), r the
+   order's line-to-noise ratio along a first path (a matched detector: an order where no
+   line stands adds nothing, a strong one counts most), the sum standardized per frame.
+   The path of speeds through the frames that maximizes the summed scores less a penalty
+   on how fast the speed changes (a Viterbi search on a 0.1 % grid, refined in each frame
+   on the fine grid) is the first estimate; a frame where the lines are lost follows its
+   neighbours instead of the noise's highest peak, and a speed at which only one stage's
+   sideband lattice lines up loses to the one at which all the stages' lines do.
 2. **Iterative phase demodulation in the angle domain.** The record is resampled at
    uniform θ (order tracking); in its order spectrum the strongest ``lines`` of the
    candidate orders (none closer than twice the demodulation band to another candidate)
@@ -22,8 +30,12 @@ give one estimate that holds when some lines are weak (Leclère, André, Antoni 
    corrected, θ ← θ + ε. Each iteration starts from a sharper angle, so the lines it
    demodulates are narrower.
 
-The result is the angle and speed of the reference shaft at every sample, and what each
-line contributed.
+Whether the speed moves at all (:func:`speed_variation`) is judged on the frames that fix
+their speed: those whose score at it stands above what frames of noise reach. Frames lost
+in the noise scatter over the whole range searched, and are not taken for a moving speed.
+
+The result is the angle and speed of the reference shaft through the record (sampled at the
+decimated rate), and what each line contributed.
 """
 
 from __future__ import annotations
@@ -34,15 +46,15 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 import scipy.ndimage
+import scipy.signal
+import scipy.sparse
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from epicycle.signal.checks import check_samples
 
-__all__ = ["SpeedTrack", "frame_speeds", "track_speed"]
+__all__ = ["SpeedTrack", "SpeedVariation", "frame_speeds", "speed_variation", "track_speed"]
 
-#: Frame speeds are median-smoothed over this many frames (an outlier frame is dropped).
-_FRAME_MEDIAN = 3
 #: Speed uncertainty (fraction) assumed of the frame estimate, and how much each
 #: demodulation pass divides it by: the highest order demodulated grows as it shrinks.
 _FIRST_UNCERTAINTY = 0.01
@@ -53,6 +65,24 @@ _FRAME_CHUNK = 32
 _GRID_FRACTION = 0.25
 #: Phase noise is what the angle error does above this fraction of the demodulation band.
 _NOISE_FRACTION = 1.0 / 3.0
+#: The highest line lies at most at this fraction of the decimated sampling rate (the
+#: decimating filter's pass band reaches past it).
+_BAND_FRACTION = 0.4
+#: The Viterbi search's grid (fraction of the speed), and the rms change of the speed per
+#: second it expects (fraction): a 3 % wander at 0.1 Hz changes by up to 1.9 %/s.
+_COARSE_STEP = 0.001
+_RATE_PER_S = 0.02
+#: How far from the mean speed the path is expected to stray (rms, fraction).
+_DEVIATION_PRIOR = 0.015
+#: A frame fixes its speed when its score there exceeds this (robust standard deviations):
+#: on three records of white noise (li2017's 34 clear orders at 700 r/min, 128 frames
+#: each) the highest frame reached 5.4.
+_SEEN_SCORE = 7.0
+#: Noise power over its median, for exponentially distributed bin powers (1 / ln 2).
+_NOISE_OVER_MEDIAN = 1.0 / math.log(2.0)
+#: Samples resampled per block (the spline of the record is built block by block).
+_RESAMPLE_BLOCK = 1 << 18
+_RESAMPLE_MARGIN = 16
 
 
 @dataclass(frozen=True)
@@ -62,13 +92,16 @@ class SpeedTrack:
     Attributes
     ----------
     speed_hz
-        Speed at every sample (rev/s).
+        Speed (rev/s) at every sample of the decimated record, ``fs_hz`` apart: sample i
+        at ``i / fs_hz`` s from the record's first sample.
     revolutions
-        Shaft angle at every sample, in revolutions from the first sample.
+        Shaft angle at the same samples, in revolutions from the first sample.
     orders, weights
         The orders demodulated and each one's share of the angle estimate.
     frame_speed_hz
         The first, per-frame estimate (rev/s) and ``frame_times_s`` their centres.
+    fs_hz
+        The rate of ``speed_hz`` and ``revolutions`` (the record's, decimated).
     """
 
     speed_hz: NDArray[np.float64]
@@ -90,6 +123,201 @@ class SpeedTrack:
         """Peak-to-peak speed over the mean speed."""
         return float(np.ptp(self.speed_hz) / np.mean(self.speed_hz))
 
+    def speed_at(self, times_s: ArrayLike) -> NDArray[np.float64]:
+        """The speed (rev/s) at ``times_s`` (s from the record's first sample), linearly
+        interpolated between the track's samples (held at either end)."""
+        position = np.asarray(times_s, dtype=float) * self.fs_hz
+        return _linear_at(self.speed_hz, position)
+
+
+@dataclass(frozen=True)
+class SpeedVariation:
+    """Whether a record's speed moves (see :func:`speed_variation`).
+
+    Attributes
+    ----------
+    frame_times_s, frame_speed_hz
+        The consecutive frames examined (centres, s) and the path of speeds through them.
+    frame_score
+        Each frame's score at its speed, in robust standard deviations of its scores over
+        all the speeds tried: how far the lines stand out there.
+    seen
+        The frames whose lines stand out of the noise (score above what frames of noise
+        alone reach: they fix their speed).
+    spread
+        The 5th–95th percentile range of the seen frames' speeds over their mean (0 when
+        fewer than three frames are seen).
+    """
+
+    frame_times_s: NDArray[np.float64]
+    frame_speed_hz: NDArray[np.float64]
+    frame_score: NDArray[np.float64]
+    seen: NDArray[np.bool_]
+    spread: float
+
+
+def _linear_at(values, position):
+    """``values`` (uniformly sampled) at fractional sample ``position``s."""
+    position = np.clip(position, 0.0, values.size - 1.0)
+    low = np.minimum(position.astype(np.int64), values.size - 2) if values.size > 1 else 0
+    if values.size == 1:
+        return np.full(position.shape, float(values[0]))
+    share = position - low
+    return values[low] * (1.0 - share) + values[low + 1] * share
+
+
+def _decimated(x, fs, top_hz):
+    """``x`` as float32, low-passed and decimated by the largest whole factor that keeps
+    ``top_hz`` at most at ``_BAND_FRACTION`` of the new rate; and that rate."""
+    factor = max(1, math.floor(_BAND_FRACTION * fs / top_hz))
+    if factor == 1:
+        return np.asarray(x, dtype=np.float32), fs
+    return scipy.signal.resample_poly(np.asarray(x, dtype=np.float32), 1, factor), fs / factor
+
+
+def _usable_orders(orders, fs, speed_hz, max_deviation, frame_s):
+    """The ``orders`` below fs/2 at the highest speed looked for and clear of every other
+    by two frame bins (closer ones would let a speed a few percent off line one order up
+    with its neighbour)."""
+    all_orders = np.unique(np.asarray(orders, dtype=float).ravel())
+    apart = 2.0 / (frame_s * speed_hz)
+    alone = np.array([np.sum(np.abs(all_orders - o) < apart) == 1 for o in all_orders])
+    usable = all_orders[alone & (all_orders * speed_hz * (1 + max_deviation) < 0.5 * fs)]
+    if usable.size == 0:
+        raise ValueError(
+            f"no order lies below fs/2 ({fs / 2:g} Hz) at {speed_hz:g} rev/s, clear of the "
+            f"others by two frame bins ({2.0 / frame_s:g} Hz)"
+        )
+    return usable
+
+
+class _FrameScores:
+    """Each frame's score of every speed tried, for the frames starting at ``starts``
+    (samples of ``y``, frames of ``frame`` samples)."""
+
+    def __init__(self, y, fs, starts, frame, speed_hz, usable, max_deviation):
+        self.y, self.starts, self.frame = y, starts, frame
+        self.pad = 4 * frame
+        step = fs / self.pad
+        relative = _GRID_FRACTION * step / (usable.max() * speed_hz)
+        # the fine grid, as fractions of the nominal speed, and the Viterbi's coarse cells
+        self.fraction = np.arange(-max_deviation, max_deviation + relative / 2, relative)
+        self.cell = np.floor((self.fraction + max_deviation) / _COARSE_STEP).astype(np.int64)
+        self.cell_starts = np.flatnonzero(np.diff(self.cell, prepend=-1))
+        where = np.outer(usable, speed_hz * (1 + self.fraction)) / step  # order × speed
+        self.low = np.floor(where).astype(np.int64)
+        self.share = where - self.low
+        self.window = np.hanning(frame).astype(np.float32)
+
+    def powers(self):
+        """(frame slice, power spectra of those frames over each one's median level)."""
+        for c in range(0, self.starts.size, _FRAME_CHUNK):
+            chunk = self.y[self.starts[c : c + _FRAME_CHUNK, None] + np.arange(self.frame)]
+            chunk = (chunk - chunk.mean(axis=1, keepdims=True)) * self.window
+            power = np.abs(scipy.fft.rfft(chunk, self.pad, axis=1)) ** 2
+            power /= np.median(power, axis=1, keepdims=True) + 1e-30
+            yield slice(c, c + power.shape[0]), power[:, : self.low.max() + 2]
+
+    def scores(self, weights):
+        """Frames × speeds: the orders' levels (power at each order, interpolated between
+        bins) weighted and summed, as a z-score against noise alone (a bin's power over
+        the median is exponential, mean and deviation 1 / ln 2)."""
+        orders, speeds = self.low.shape
+        column = np.broadcast_to(np.arange(speeds), (orders, speeds))
+        weight = weights[:, None]
+        gather = scipy.sparse.csr_matrix(
+            (
+                np.concatenate(
+                    [(weight * (1 - self.share)).ravel(), (weight * self.share).ravel()]
+                ),
+                (
+                    np.concatenate([self.low.ravel(), self.low.ravel() + 1]),
+                    np.concatenate([column.ravel(), column.ravel()]),
+                ),
+            ),
+            shape=(self.low.max() + 2, speeds),
+        )
+        total = np.empty((self.starts.size, speeds))
+        for part, power in self.powers():
+            total[part] = (gather.T @ power.T).T
+        total -= _NOISE_OVER_MEDIAN * weights.sum()
+        return total / (_NOISE_OVER_MEDIAN * np.sqrt(np.sum(weights**2)))
+
+    def line_to_noise(self, path):
+        """Each order's mean line-to-noise power ratio along ``path`` (fine-grid indices)."""
+        excess = np.zeros(self.low.shape[0])
+        for part, power in self.powers():
+            low, share = self.low[:, path[part]].T, self.share[:, path[part]].T
+            rows = np.arange(power.shape[0])[:, None]
+            excess += (power[rows, low] * (1 - share) + power[rows, low + 1] * share).sum(axis=0)
+        mean = excess / max(1, self.starts.size)
+        return np.maximum(mean / _NOISE_OVER_MEDIAN - 1.0, 0.0)
+
+    def coarse(self, scores):
+        """The scores max-pooled into the coarse cells."""
+        return np.maximum.reduceat(scores, self.cell_starts, axis=1)
+
+    def refined(self, scores, cells):
+        """Fine-grid index in each frame: the best speed within its coarse cell ± one."""
+        near = np.abs(self.cell[None, :] - cells[:, None]) <= 1
+        return np.argmax(np.where(near, scores, -np.inf), axis=1)
+
+
+def _viterbi(scores, sigma_cells):
+    """The path of cells (one per frame) maximizing Σ scores − Σ (Δcell / σ)² / 2, and
+    that maximum."""
+    frames, cells = scores.shape
+    d = np.arange(cells)
+    penalty = (d[:, None] - d[None, :]) ** 2 / (2.0 * sigma_cells**2)  # to × from
+    back = np.empty((frames, cells), dtype=np.int32)
+    total = scores[0].copy()
+    rows = np.arange(cells)
+    for i in range(1, frames):
+        candidates = total[None, :] - penalty
+        back[i] = np.argmax(candidates, axis=1)
+        total = candidates[rows, back[i]] + scores[i]
+    path = np.empty(frames, dtype=np.int64)
+    path[-1] = int(np.argmax(total))
+    for i in range(frames - 1, 0, -1):
+        path[i - 1] = back[i, path[i]]
+    return path, float(total.max())
+
+
+def _frame_path(y, fs, starts, frame, speed_hz, usable, max_deviation, frame_s):
+    """The frames' scores (weighted by each order's visibility) and the Viterbi path
+    through them: (scorer, fine-grid index of each frame's speed, its score there)."""
+    scorer = _FrameScores(y, fs, starts, frame, speed_hz, usable, max_deviation)
+    sigma = _RATE_PER_S * frame_s / _COARSE_STEP
+    # the speed stated is the record's mean: a path far from it all along is the sideband
+    # lattice shifted by one sideband (a planetary mesh is a whole number of carrier
+    # orders, so k·f_m + m·f_c at a speed 1/z_r higher lands on k·f_m + (m + k)·f_c)
+    prior = 0.5 * (scorer.fraction / _DEVIATION_PRIOR) ** 2
+    weights = np.ones(usable.size)
+    for _ in range(1):
+        scores = scorer.scores(weights)
+        coarse = scorer.coarse(scores)
+        fine = scorer.refined(scores, _viterbi(coarse - scorer.coarse(prior[None, :]), sigma)[0])
+        # matched weights: an order counts by how far its line stands out of the noise
+        ratio = scorer.line_to_noise(fine)
+        if not np.any(ratio > 0):
+            break
+        weights = ratio / (1.0 + ratio)
+    scores = scorer.scores(weights)
+    fine = scorer.refined(scores, _viterbi(scorer.coarse(scores - prior), sigma)[0])
+    return scorer, fine, scores[np.arange(fine.size), fine]
+
+
+def _about_mean(speed_hz, fraction):
+    """The frames' speeds (rev/s) from their departures ``fraction`` from ``speed_hz``,
+    re-centred on it: ``speed_hz`` is the record's mean speed, and a path whose shape is
+    right but whose level is a sideband off (the lattice shifted) is put back."""
+    return speed_hz * (1 + fraction - fraction.mean())
+
+
+def _frames_of(n, fs, frame_s):
+    frame = max(16, round(frame_s * fs))
+    return frame, np.arange(n // frame) * frame
+
 
 def frame_speeds(
     x: ArrayLike,
@@ -99,65 +327,105 @@ def frame_speeds(
     orders: ArrayLike,
     max_deviation: float = 0.05,
     frame_s: float = 0.5,
-    max_frames: int | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Centre times (s) and speeds (rev/s) of short frames of ``x``: in each frame, the speed
-    within ±``max_deviation`` of ``speed_hz`` at which the ``orders`` together hold the most
-    power (each over the frame's median spectral level), median-smoothed over three
-    frames. Orders closer to another than two frame bins are left out. At most
-    ``max_frames`` frames, evenly spread (all by default).
+    """Centre times (s) and speeds (rev/s) of the consecutive frames of ``x``: the path of
+    speeds within ±``max_deviation`` of ``speed_hz`` that best fits the ``orders``' lines
+    in every frame and changes smoothly from frame to frame (step 1 of the module
+    docstring), re-centred on ``speed_hz``, the record's mean speed. Orders closer to
+    another than two frame bins are left out.
 
     >>> import numpy as np
     >>> fs = 5120.0
-    >>> t = np.arange(int(2 * fs)) / fs
-    >>> x = np.cos(2 * np.pi * 31 * 10.1 * t) + np.cos(2 * np.pi * 62 * 10.1 * t)
+    >>> t = np.arange(int(4 * fs)) / fs
+    >>> speed = np.where(t < 2, 9.9, 10.1)  # a mean of 10 rev/s
+    >>> angle = np.cumsum(speed) / fs
+    >>> x = np.cos(2 * np.pi * 31 * angle) + np.cos(2 * np.pi * 62 * angle)
     >>> times, speeds = frame_speeds(x, fs, speed_hz=10.0, orders=[31, 62])
-    >>> bool(np.all(np.abs(speeds - 10.1) < 0.01))
-    True
+    >>> speeds.round(2).tolist()
+    [9.9, 9.9, 9.9, 9.9, 10.1, 10.1, 10.1, 10.1]
     """
     arr, fs = check_samples(x, fs)
-    all_orders = np.unique(np.asarray(orders, dtype=float).ravel())
-    # a frame resolves lines two of its bins apart; closer ones would let a speed a few
-    # percent off line one order up with its neighbour
-    apart = 2.0 / (frame_s * speed_hz)
-    alone = np.array([np.sum(np.abs(all_orders - o) < apart) == 1 for o in all_orders])
-    usable = all_orders[alone & (all_orders * speed_hz * (1 + max_deviation) < 0.5 * fs)]
-    if usable.size == 0:
-        raise ValueError(
-            f"no order lies below fs/2 ({fs / 2:g} Hz) at {speed_hz:g} rev/s, clear of the "
-            f"others by two frame bins ({2.0 / frame_s:g} Hz)"
-        )
-    frame = max(16, round(frame_s * fs))
-    starts = np.arange(arr.size // frame) * frame
-    if max_frames is not None and starts.size > max_frames:
-        starts = starts[np.linspace(0, starts.size - 1, max_frames).round().astype(np.int64)]
-    pad = 4 * frame
-    step = fs / pad
-    relative = _GRID_FRACTION * step / (usable.max() * speed_hz)
-    grid = speed_hz * (1 + np.arange(-max_deviation, max_deviation + relative / 2, relative))
-    where = np.outer(usable, grid) / step  # fractional bins, order × speed
-    low = np.floor(where).astype(np.int64)
-    share = where - low
-    window = np.hanning(frame)
-    best = np.empty(starts.size)
-    for c in range(0, starts.size, _FRAME_CHUNK):
-        chunk = arr[starts[c : c + _FRAME_CHUNK, None] + np.arange(frame)]
-        chunk = (chunk - chunk.mean(axis=1, keepdims=True)) * window
-        power = np.abs(np.fft.rfft(chunk, pad, axis=1)) ** 2
-        levels = power[:, low] * (1 - share) + power[:, low + 1] * share  # frame×order×speed
-        # over the frame's median level: a line counts by how far it stands out of the
-        # noise, and orders where nothing stands cannot outvote one that does
-        levels /= np.median(power, axis=1)[:, None, None] + 1e-300
-        best[c : c + _FRAME_CHUNK] = grid[np.argmax(levels.sum(axis=1), axis=1)]
-    if best.size >= _FRAME_MEDIAN:
-        best = scipy.ndimage.median_filter(best, _FRAME_MEDIAN, mode="nearest")
-    return (starts + 0.5 * frame) / fs, best
+    usable = _usable_orders(orders, fs, speed_hz, max_deviation, frame_s)
+    y, fs_d = _decimated(arr, fs, usable.max() * speed_hz * (1 + max_deviation))
+    frame, starts = _frames_of(y.size, fs_d, frame_s)
+    if starts.size == 0:
+        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
+    scorer, fine, _ = _frame_path(y, fs_d, starts, frame, speed_hz, usable, max_deviation, frame_s)
+    return (starts + 0.5 * frame) / fs_d, _about_mean(speed_hz, scorer.fraction[fine])
 
 
-def _resample(x, t, revolutions, samples_per_rev):
-    """``x`` at uniform angle: ``samples_per_rev`` samples per revolution."""
-    grid = np.arange(math.floor(revolutions[-1] * samples_per_rev)) / samples_per_rev
-    return CubicSpline(t, x)(np.interp(grid, revolutions, t)), grid
+def speed_variation(
+    x: ArrayLike,
+    fs: float,
+    *,
+    speed_hz: float,
+    orders: ArrayLike,
+    max_deviation: float = 0.05,
+    frame_s: float = 0.5,
+    max_frames: int = 128,
+) -> SpeedVariation:
+    """Whether the speed of ``x`` moves: the frame path (:func:`frame_speeds`) through at
+    most ``max_frames`` consecutive frames from the middle of the record, which of them fix
+    their speed (their lines stand out of the noise), and how far those speeds range. A
+    constant speed's frames agree; where the lines are lost in the noise no frame is seen,
+    and nothing is claimed. Only those frames are decimated and scored: the test costs the
+    same for a record of a minute and of an hour.
+
+    >>> import numpy as np
+    >>> fs = 5120.0
+    >>> t = np.arange(int(30 * fs)) / fs
+    >>> noise = np.random.default_rng(1).normal(0, 1, t.size)
+    >>> steady = np.cos(2 * np.pi * 31 * 10 * t) + noise
+    >>> angle = np.cumsum(10 * (1 + 0.02 * np.sin(2 * np.pi * 0.1 * t))) / fs
+    >>> moving = np.cos(2 * np.pi * 31 * angle) + noise
+    >>> [round(speed_variation(x, fs, speed_hz=10.0, orders=[31]).spread, 2)
+    ...  for x in (steady, moving)]
+    [0.0, 0.04]
+    """
+    arr, fs = check_samples(x, fs)
+    usable = _usable_orders(orders, fs, speed_hz, max_deviation, frame_s)
+    top = usable.max() * speed_hz * (1 + max_deviation)
+    factor = max(1, math.floor(_BAND_FRACTION * fs / top))
+    span = max_frames * round(frame_s * fs / factor) * factor
+    first = max(0, (arr.size - span) // 2)
+    y, fs_d = _decimated(arr[first : first + span], fs, top)
+    frame, starts = _frames_of(y.size, fs_d, frame_s)
+    if starts.size == 0:
+        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
+    scorer, fine, score = _frame_path(
+        y, fs_d, starts, frame, speed_hz, usable, max_deviation, frame_s
+    )
+    speeds = speed_hz * (1 + scorer.fraction[fine])
+    seen = score > _SEEN_SCORE
+    spread = 0.0
+    if np.sum(seen) >= 3:
+        spread = float(np.subtract(*np.percentile(speeds[seen], [95, 5])) / np.mean(speeds))
+    return SpeedVariation(
+        frame_times_s=(first + (starts + 0.5 * frame) * factor) / fs,
+        frame_speed_hz=speeds,
+        frame_score=score,
+        seen=seen,
+        spread=spread,
+    )
+
+
+def _resample(y, revolutions, samples_per_rev):
+    """``y`` at uniform angle, ``samples_per_rev`` samples per revolution (float32),
+    splined block by block so that no spline of the whole record is held."""
+    count = math.floor(revolutions[-1] * samples_per_rev)
+    out = np.empty(count, dtype=np.float32)
+    for b in range(0, count, _RESAMPLE_BLOCK):
+        angle = np.arange(b, min(count, b + _RESAMPLE_BLOCK)) / samples_per_rev
+        # the fractional sample at which each angle is reached (the angle is linear
+        # between samples at the track's rate)
+        low = np.clip(np.searchsorted(revolutions, angle, side="right") - 1, 0,
+                      revolutions.size - 2)  # fmt: skip
+        position = low + (angle - revolutions[low]) / (revolutions[low + 1] - revolutions[low])
+        start = max(0, int(position[0]) - _RESAMPLE_MARGIN)
+        stop = min(y.size, int(position[-1]) + _RESAMPLE_MARGIN + 2)
+        spline = CubicSpline(np.arange(start, stop, dtype=float), y[start:stop])
+        out[b : b + angle.size] = spline(position)
+    return out
 
 
 def _choose_lines(spectrum, resolution, reachable, orders, band, lines):
@@ -230,6 +498,12 @@ def track_speed(
     frame_s
         Frame length of the first estimate (s).
 
+    Returns
+    -------
+    SpeedTrack
+        The speed and angle at the decimated rate (``SpeedTrack.speed_at`` gives the speed
+        at any time).
+
     Raises
     ------
     ValueError
@@ -248,7 +522,7 @@ def track_speed(
     >>> x = sum(np.cos(2 * np.pi * k * 31 * angle) for k in (1, 2, 3))
     >>> x = x + np.random.default_rng(0).normal(0, 1, t.size)
     >>> track = track_speed(x, fs, speed_hz=10.0, orders=[31, 62, 93])
-    >>> error = (track.speed_hz - speed)[5120:-5120]  # the ends' second left out
+    >>> error = (track.speed_at(t) - speed)[5120:-5120]  # the ends' second left out
     >>> bool(np.sqrt(np.mean(error**2)) < 0.01)  # rev/s: 0.1 % of the speed
     True
     """
@@ -263,25 +537,27 @@ def track_speed(
         raise ValueError(f"max_deviation must lie between 0 and 0.5, got {max_deviation!r}")
     if iterations < 1 or lines < 1:
         raise ValueError(f"lines and iterations must be >= 1, got {lines!r}, {iterations!r}")
-    t = np.arange(arr.size) / fs
-    band = bandwidth_hz / f0
     candidates = candidates[candidates * f0 * (1 + max_deviation) + bandwidth_hz < 0.45 * fs]
     if candidates.size == 0:
         raise ValueError(f"no order lies below 0.45 fs ({0.45 * fs:g} Hz) at {f0:g} rev/s")
-    frame_times, first = frame_speeds(
-        arr, fs, speed_hz=f0, orders=candidates, max_deviation=max_deviation, frame_s=frame_s
-    )
-    if frame_times.size >= 2:
-        speed = np.interp(t, frame_times, first)
-    else:
-        speed = np.full(t.size, float(first[0]) if first.size else f0)
+    usable = _usable_orders(candidates, fs, f0, max_deviation, frame_s)
+    y, fs = _decimated(arr, fs, candidates.max() * f0 * (1 + max_deviation) + bandwidth_hz)
+    frame, starts = _frames_of(y.size, fs, frame_s)
+    if starts.size == 0:
+        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
+    scorer, fine, _ = _frame_path(y, fs, starts, frame, f0, usable, max_deviation, frame_s)
+    frame_times = (starts + 0.5 * frame) / fs
+    first = _about_mean(f0, scorer.fraction[fine])
+    speed = np.interp(np.arange(y.size) / fs, frame_times, first)
     revolutions = np.concatenate(([0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1])) / fs))
+    del speed
     samples_per_rev = math.ceil(fs / (f0 * (1 - max_deviation)))
+    band = bandwidth_hz / f0
     chosen = np.empty(0)
     weights = np.empty(0)
     uncertainty = _FIRST_UNCERTAINTY
     for _ in range(iterations):
-        resampled, _grid = _resample(arr, t, revolutions, samples_per_rev)
+        resampled = _resample(y, revolutions, samples_per_rev)
         # a length with small prime factors only (at most a few samples shorter): an FFT of
         # an arbitrary length of millions of samples costs seconds; only the positive
         # frequencies are read
@@ -289,6 +565,7 @@ def track_speed(
         spectrum = scipy.fft.rfft(resampled)
         resolution = samples_per_rev / resampled.size
         total = resampled.size / samples_per_rev
+        del resampled
         # only lines whose frequency error, at the current speed uncertainty, stays within
         # the band can be demodulated: the low orders first, the higher ones as it shrinks
         reachable = candidates[candidates * f0 * uncertainty <= bandwidth_hz]
@@ -302,16 +579,16 @@ def track_speed(
                 f"({bandwidth_hz:g} Hz): nothing to demodulate"
             )
         errors = [_angle_error(spectrum, resolution, o, band, total) for o in chosen]
+        del spectrum
         inverse = np.array([1.0 / noise for _, _, noise in errors])
         weights = inverse / inverse.sum()
         coarse = errors[0][0]
         correction = sum(w * e for w, (_, e, _) in zip(weights, errors, strict=True))
-        revolutions = revolutions + CubicSpline(coarse, correction)(revolutions)
+        revolutions += CubicSpline(coarse, correction)(revolutions)
         revolutions -= revolutions[0]
         uncertainty /= _UNCERTAINTY_SHRINK
-    speed = np.gradient(revolutions, 1.0 / fs)
-    track = SpeedTrack(
-        speed_hz=speed,
+    return SpeedTrack(
+        speed_hz=np.gradient(revolutions, 1.0 / fs),
         revolutions=revolutions,
         orders=chosen,
         weights=weights,
@@ -319,4 +596,3 @@ def track_speed(
         frame_speed_hz=first,
         fs_hz=fs,
     )
-    return track
