@@ -11,6 +11,7 @@ noise-free signal, and to the impulse train alone), and the false alarms on heal
     python benchmarks/bench_independent_records.py                # 40 draws per class, ~4 min
     python benchmarks/bench_independent_records.py --per-class 60 --seed 7
     python benchmarks/bench_independent_records.py --separation cepstral
+    python benchmarks/bench_independent_records.py --classes wander --per-class 40
 
 ``--separation`` passes every record through one of ``epicycle.signal.separation``'s
 functions before the diagnosis: ``cepstral`` (cepstral pre-whitening) or
@@ -63,14 +64,14 @@ def gear_sets():
     return [(li, ("p1", "p2s", "p2r")), (simple, ("p",))]
 
 
-def run(per_class: int, seed: int, preprocess=None):
+def run(per_class: int, seed: int, preprocess=None, classes=CLASSES):
     """Per class: ``per_class`` damaged draws, alternating the two gear sets (li2017's
     groups in turn), and ``per_class`` healthy draws of the classes that change a
     healthy record."""
     rng = np.random.default_rng(seed)
     sets = gear_sets()
     trials = []
-    for record_class in CLASSES:
+    for record_class in classes:
         for i in range(per_class):
             gs, groups = sets[i % 2]
             group = groups[(i // 2) % len(groups)]
@@ -178,11 +179,18 @@ def main() -> None:
     parser.add_argument("--per-class", type=int, default=40)
     parser.add_argument("--seed", type=int, default=12)
     parser.add_argument("--separation", choices=sorted(SEPARATIONS), default="none")
+    parser.add_argument(
+        "--classes",
+        nargs="+",
+        choices=CLASSES,
+        default=list(CLASSES),
+        help="draw only these classes (the draws then differ from a full run's)",
+    )
     args = parser.parse_args()
     preprocess = SEPARATIONS[args.separation]
     print(describe())
     start = time.perf_counter()
-    trials = run(args.per_class, args.seed, preprocess)
+    trials = run(args.per_class, args.seed, preprocess, tuple(args.classes))
     elapsed = time.perf_counter() - start
     what = "the diagnosis" + ("" if preprocess is None else f" after {args.separation} separation")
     print(f"{len(trials)} draws (seed {args.seed}, {args.per_class} damaged per class), "

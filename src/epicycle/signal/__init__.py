@@ -45,6 +45,7 @@ Speed without a tacho
 ---------------------
 track_speed                   -- shaft speed and angle from the mesh lines' phases
 frame_speeds                  -- a first speed per short frame from the candidate orders
+speed_variation               -- whether the speed moves (frames whose lines stand out)
 SpeedTrack                    -- the tracked speed, angle and the lines used
 
 Separation
@@ -98,7 +99,13 @@ from epicycle.signal.sidebands import (
     sideband_frequencies,
 )
 from epicycle.signal.spectrum import Spectrum, amplitude_spectrum
-from epicycle.signal.speed import SpeedTrack, frame_speeds, track_speed
+from epicycle.signal.speed import (
+    SpeedTrack,
+    SpeedVariation,
+    frame_speeds,
+    speed_variation,
+    track_speed,
+)
 from epicycle.signal.tsa import (
     OrderSpectrum,
     OrderTracked,
@@ -120,6 +127,7 @@ __all__ = [
     "SignalInputError",
     "Spectrum",
     "SpeedTrack",
+    "SpeedVariation",
     "SynchronousAverage",
     "amplitude_spectrum",
     "band_squared_envelope_spectrum",
@@ -138,6 +146,7 @@ __all__ = [
     "sideband_energy",
     "sideband_frequencies",
     "spectral_kurtosis_value",
+    "speed_variation",
     "squared_envelope_spectrum",
     "squared_envelope_spectrum_of",
     "synchronous_residual",
