@@ -72,8 +72,6 @@ _BAND_FRACTION = 0.4
 #: second it expects (fraction): a 3 % wander at 0.1 Hz changes by up to 1.9 %/s.
 _COARSE_STEP = 0.001
 _RATE_PER_S = 0.02
-#: How far from the mean speed the path is expected to stray (rms, fraction).
-_DEVIATION_PRIOR = 0.015
 #: A frame fixes its speed when its score there exceeds this (robust standard deviations):
 #: on three records of white noise (li2017's 34 clear orders at 700 r/min, 128 frames
 #: each) the highest frame reached 5.4.
@@ -83,6 +81,9 @@ _NOISE_OVER_MEDIAN = 1.0 / math.log(2.0)
 #: Samples resampled per block (the spline of the record is built block by block).
 _RESAMPLE_BLOCK = 1 << 18
 _RESAMPLE_MARGIN = 16
+#: The demodulation's pieces (s) and what each reaches past its ends (s).
+_PIECE_S = 30.0
+_PIECE_MARGIN_S = 4.0
 
 
 @dataclass(frozen=True)
@@ -288,29 +289,27 @@ def _frame_path(y, fs, starts, frame, speed_hz, usable, max_deviation, frame_s):
     through them: (scorer, fine-grid index of each frame's speed, its score there)."""
     scorer = _FrameScores(y, fs, starts, frame, speed_hz, usable, max_deviation)
     sigma = _RATE_PER_S * frame_s / _COARSE_STEP
-    # the speed stated is the record's mean: a path far from it all along is the sideband
-    # lattice shifted by one sideband (a planetary mesh is a whole number of carrier
-    # orders, so k·f_m + m·f_c at a speed 1/z_r higher lands on k·f_m + (m + k)·f_c)
-    prior = 0.5 * (scorer.fraction / _DEVIATION_PRIOR) ** 2
     weights = np.ones(usable.size)
     for _ in range(1):
         scores = scorer.scores(weights)
         coarse = scorer.coarse(scores)
-        fine = scorer.refined(scores, _viterbi(coarse - scorer.coarse(prior[None, :]), sigma)[0])
+        fine = scorer.refined(scores, _viterbi(coarse, sigma)[0])
         # matched weights: an order counts by how far its line stands out of the noise
         ratio = scorer.line_to_noise(fine)
         if not np.any(ratio > 0):
             break
         weights = ratio / (1.0 + ratio)
     scores = scorer.scores(weights)
-    fine = scorer.refined(scores, _viterbi(scorer.coarse(scores - prior), sigma)[0])
+    fine = scorer.refined(scores, _viterbi(scorer.coarse(scores), sigma)[0])
     return scorer, fine, scores[np.arange(fine.size), fine]
 
 
 def _about_mean(speed_hz, fraction):
     """The frames' speeds (rev/s) from their departures ``fraction`` from ``speed_hz``,
     re-centred on it: ``speed_hz`` is the record's mean speed, and a path whose shape is
-    right but whose level is a sideband off (the lattice shifted) is put back."""
+    right but whose level is a sideband off is put back (a planetary mesh is a whole number
+    z_r of carrier orders, so at a speed 1/z_r higher every k·f_m + m·f_c lands on
+    k·f_m + (m + k)·f_c: the shifted lattice scores as well as the true one)."""
     return speed_hz * (1 + fraction - fraction.mean())
 
 
@@ -441,6 +440,15 @@ def _choose_lines(spectrum, resolution, reachable, orders, band, lines):
     return np.asarray(alone)[order]
 
 
+def _line_power(spectrum, resolution, orders):
+    """Σ over ``orders`` of the highest power within two bins of each: how sharp the
+    lines of an order spectrum are."""
+    centre = np.round(orders / resolution).astype(np.int64)
+    near = centre[:, None] + np.arange(-2, 3)
+    near = near[np.all(near < spectrum.size, axis=1)]
+    return float(np.sum(np.max(np.abs(spectrum[near]) ** 2, axis=1)))
+
+
 def _angle_error(spectrum, resolution, order, band, revolutions):
     """ε_o(θ) on a coarse angle grid: the phase of the line at ``order``, band-limited to
     ±``band`` orders, over 2π·order; and its phase noise (variance above a third of the
@@ -461,6 +469,58 @@ def _angle_error(spectrum, resolution, order, band, revolutions):
     smooth = scipy.ndimage.gaussian_filter1d(error, sigma, mode="nearest")
     noise = float(np.var(error - smooth)) + 1e-30
     return coarse, smooth, noise
+
+
+def _demodulate(y, fs, revolutions, f0, candidates, max_deviation, bandwidth_hz, lines, iterations):
+    """Step 2 of the module docstring on the record ``y`` from the angle ``revolutions``
+    (at each sample): the corrected angle, the orders demodulated last and their weights."""
+    samples_per_rev = math.ceil(fs / (f0 * (1 - max_deviation)))
+    band = bandwidth_hz / f0
+    chosen = np.empty(0)
+    weights = np.empty(0)
+    uncertainty = _FIRST_UNCERTAINTY
+    accepted = None  # (line power, angle, orders, weights) of the last pass kept
+    for step in range(iterations + 1):
+        resampled = _resample(y, revolutions, samples_per_rev)
+        # a length with small prime factors only (at most a few samples shorter): an FFT of
+        # an arbitrary length of millions of samples costs seconds; only the positive
+        # frequencies are read
+        resampled = resampled[: scipy.fft.prev_fast_len(resampled.size, real=True)]
+        spectrum = scipy.fft.rfft(resampled)
+        resolution = samples_per_rev / resampled.size
+        total = resampled.size / samples_per_rev
+        del resampled
+        # a pass must sharpen the lines: one that demodulated lines beyond its band (phase
+        # slips) smears them, and is undone
+        sharpness = _line_power(spectrum, resolution, candidates)
+        if accepted is not None and sharpness < accepted[0]:
+            _, revolutions, chosen, weights = accepted
+            break
+        if step == iterations:
+            break
+        accepted = (sharpness, revolutions.copy(), chosen, weights)
+        # only lines whose frequency error, at the current speed uncertainty, stays within
+        # the band can be demodulated: the low orders first, the higher ones as it shrinks
+        reachable = candidates[candidates * f0 * uncertainty <= bandwidth_hz]
+        if reachable.size == 0:
+            reachable = candidates[:1]
+        chosen = _choose_lines(np.abs(spectrum[:-1]), resolution,
+                               reachable, candidates, band, lines)  # fmt: skip
+        if chosen.size == 0:
+            raise ValueError(
+                "no candidate order lies clear of the others by twice the band "
+                f"({bandwidth_hz:g} Hz): nothing to demodulate"
+            )
+        errors = [_angle_error(spectrum, resolution, o, band, total) for o in chosen]
+        del spectrum
+        inverse = np.array([1.0 / noise for _, _, noise in errors])
+        weights = inverse / inverse.sum()
+        coarse = errors[0][0]
+        correction = sum(w * e for w, (_, e, _) in zip(weights, errors, strict=True))
+        revolutions = revolutions + CubicSpline(coarse, correction)(revolutions)
+        revolutions -= revolutions[0]
+        uncertainty /= _UNCERTAINTY_SHRINK
+    return revolutions, chosen, weights
 
 
 def track_speed(
@@ -549,49 +609,31 @@ def track_speed(
     frame_times = (starts + 0.5 * frame) / fs
     first = _about_mean(f0, scorer.fraction[fine])
     speed = np.interp(np.arange(y.size) / fs, frame_times, first)
+    # the demodulation runs on pieces of the record, each from the frames' angle, so that a
+    # phase slip in one (a line lost in the noise for a moment) cannot drift the angle of
+    # the rest; each piece's speed is kept away from its edges
+    piece, margin = round(_PIECE_S * fs), round(_PIECE_MARGIN_S * fs)
+    shares: dict[float, float] = {}
+    pieces = range(0, y.size, piece) if y.size > piece + 2 * margin else range(1)
+    for start in pieces:
+        stop = y.size if len(pieces) == 1 else min(y.size, start + piece)
+        low, high = max(0, start - margin), min(y.size, stop + margin)
+        part = speed[low:high]
+        revolutions = np.concatenate(([0.0], np.cumsum(0.5 * (part[1:] + part[:-1])) / fs))
+        revolutions, chosen, weights = _demodulate(
+            y[low:high], fs, revolutions, f0, candidates, max_deviation, bandwidth_hz, lines,
+            iterations,
+        )  # fmt: skip
+        speed[start:stop] = np.gradient(revolutions, 1.0 / fs)[start - low : stop - low]
+        for order, weight in zip(chosen, weights, strict=True):
+            shares[float(order)] = shares.get(float(order), 0.0) + weight / len(pieces)
     revolutions = np.concatenate(([0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1])) / fs))
-    del speed
-    samples_per_rev = math.ceil(fs / (f0 * (1 - max_deviation)))
-    band = bandwidth_hz / f0
-    chosen = np.empty(0)
-    weights = np.empty(0)
-    uncertainty = _FIRST_UNCERTAINTY
-    for _ in range(iterations):
-        resampled = _resample(y, revolutions, samples_per_rev)
-        # a length with small prime factors only (at most a few samples shorter): an FFT of
-        # an arbitrary length of millions of samples costs seconds; only the positive
-        # frequencies are read
-        resampled = resampled[: scipy.fft.prev_fast_len(resampled.size, real=True)]
-        spectrum = scipy.fft.rfft(resampled)
-        resolution = samples_per_rev / resampled.size
-        total = resampled.size / samples_per_rev
-        del resampled
-        # only lines whose frequency error, at the current speed uncertainty, stays within
-        # the band can be demodulated: the low orders first, the higher ones as it shrinks
-        reachable = candidates[candidates * f0 * uncertainty <= bandwidth_hz]
-        if reachable.size == 0:
-            reachable = candidates[:1]
-        chosen = _choose_lines(np.abs(spectrum[:-1]), resolution,
-                               reachable, candidates, band, lines)  # fmt: skip
-        if chosen.size == 0:
-            raise ValueError(
-                "no candidate order lies clear of the others by twice the band "
-                f"({bandwidth_hz:g} Hz): nothing to demodulate"
-            )
-        errors = [_angle_error(spectrum, resolution, o, band, total) for o in chosen]
-        del spectrum
-        inverse = np.array([1.0 / noise for _, _, noise in errors])
-        weights = inverse / inverse.sum()
-        coarse = errors[0][0]
-        correction = sum(w * e for w, (_, e, _) in zip(weights, errors, strict=True))
-        revolutions += CubicSpline(coarse, correction)(revolutions)
-        revolutions -= revolutions[0]
-        uncertainty /= _UNCERTAINTY_SHRINK
+    orders_used = np.array(sorted(shares, key=shares.get, reverse=True))
     return SpeedTrack(
-        speed_hz=np.gradient(revolutions, 1.0 / fs),
+        speed_hz=speed,
         revolutions=revolutions,
-        orders=chosen,
-        weights=weights,
+        orders=orders_used,
+        weights=np.array([shares[o] for o in orders_used]),
         frame_times_s=frame_times,
         frame_speed_hz=first,
         fs_hz=fs,
