@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from epicycle.signal import frame_speeds, track_speed
+from epicycle.signal import frame_speeds, speed_variation, track_speed
 
 
-def _gear_like(rng, *, wander=None):
+def _gear_like(rng, *, wander=None, lattice=False):
     """A drawn record of a shaft whose speed wanders: input 8–30 rev/s, mesh order 20–60
     with up to three harmonics, each with planet-pass sidebands ±1, ±2 carrier orders
     (0.25–0.5) of random sizes, speed wander 1–3 % peak (two sines 0.05–0.5 Hz), SNR of the
@@ -16,6 +16,8 @@ def _gear_like(rng, *, wander=None):
     speed, the candidate orders and the true speed at every sample."""
     fs = float(rng.choice([5120.0, 10240.0, 20480.0]))
     f0, mesh, carrier = rng.uniform(8, 30), rng.uniform(20, 60), rng.uniform(0.25, 0.5)
+    if lattice:  # a planetary mesh: a whole number of carrier orders (z_r teeth on the ring)
+        mesh = carrier * round(mesh / carrier)
     t = np.arange(int(rng.uniform(3, 6) * fs)) / fs
     peak = rng.uniform(0.01, 0.03) if wander is None else wander
     wobble = sum(np.sin(2 * np.pi * rng.uniform(0.05, 0.5) * t + rng.uniform(0, 7)) for _ in "ab")
@@ -72,6 +74,44 @@ def test_frame_speeds_see_a_speed_that_moves():
     # frames of 0.5 s average the speed over each: the range they show is the frames'
     assert np.ptp(speeds) > 0.5 * np.ptp(truth) > 0.01 * mean_hz
     assert np.sqrt(np.mean((speeds - truth) ** 2)) / mean_hz < 0.01
+
+
+def test_frames_on_a_planetary_lattice_do_not_lock_a_sideband_off():
+    # at a speed 1/z_r higher every k·f_m + m·f_c lands on k·f_m + (m + k)·f_c: the
+    # shifted lattice fits the lines as well as the true one, and only the stated mean
+    # speed tells them apart
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        x, fs, mean_hz, orders, speed = _gear_like(rng, lattice=True)
+        times, speeds = frame_speeds(x, fs, speed_hz=mean_hz, orders=orders)
+        truth = np.interp(times, np.arange(speed.size) / fs, speed)
+        # a sideband off would be 1/z_r = 0.42–2.5 % all along (measured over 10 draws:
+        # 0.03–0.33 % rms, against wanders of 2.7–5.3 % peak to peak)
+        assert np.sqrt(np.mean((speeds - truth) ** 2)) / mean_hz < 0.004
+
+
+def test_the_speed_is_seen_to_move_only_when_it_moves():
+    # drawn records, half at a constant speed and half wandering by 1-3 % peak: a moving
+    # speed's seen frames range over more than 0.4 %, a constant one's under it
+    rng = np.random.default_rng(21)
+    for k in range(12):
+        wander = 0.0 if k % 2 else None
+        x, fs, mean_hz, orders, speed = _gear_like(rng, wander=wander)
+        try:
+            moves = speed_variation(x, fs, speed_hz=mean_hz, orders=orders)
+        except ValueError:  # no order clear of its sidebands at this speed
+            continue
+        if wander == 0.0:
+            assert moves.spread < 0.004
+        elif np.sum(moves.seen) >= 3:
+            assert moves.spread > 0.004
+
+
+def test_frames_of_noise_alone_are_not_seen():
+    x = np.random.default_rng(4).normal(size=int(40 * 5120.0))
+    moves = speed_variation(x, 5120.0, speed_hz=11.7, orders=[14.4, 28.8, 43.2, 57.6, 15.6])
+    assert not np.any(moves.seen)
+    assert moves.spread == 0.0
 
 
 @pytest.mark.parametrize(
