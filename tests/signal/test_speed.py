@@ -96,7 +96,7 @@ def test_the_speed_is_seen_to_move_only_when_it_moves():
     rng = np.random.default_rng(21)
     for k in range(12):
         wander = 0.0 if k % 2 else None
-        x, fs, mean_hz, orders, speed = _gear_like(rng, wander=wander)
+        x, fs, mean_hz, orders, _ = _gear_like(rng, wander=wander)
         try:
             moves = speed_variation(x, fs, speed_hz=mean_hz, orders=orders)
         except ValueError:  # no order clear of its sidebands at this speed

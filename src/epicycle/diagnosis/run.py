@@ -215,11 +215,15 @@ def _speed_tracked(x, fs, gearset, label):
         )
     sign = 1.0 if gearset.spec.operating.input_speed >= 0 else -1.0
     tracked_set = gearset.with_operating(input_speed_rpm=sign * 60.0 * mean_hz)
+    lines = (
+        f"from {track.orders.size} mesh lines' phases (orders "
+        f"{', '.join(f'{o:.2f}' for o in track.orders)})"
+        if track.orders.size
+        else "from the frames' mesh lines alone (no demodulation pass sharpened them)"
+    )
     note = Finding(
         "order tracking",
-        f"{moved}: speed tracked from "
-        f"{track.orders.size} mesh lines (orders "
-        f"{', '.join(f'{o:.2f}' for o in track.orders)}), mean {60.0 * mean_hz:.1f} r/min, "
+        f"{moved}: speed tracked {lines}, mean {60.0 * mean_hz:.1f} r/min, "
         f"varying by {100 * track.variation:.2f} % peak to peak; resampled at "
         f"{tracked.samples_per_rev} samples per input revolution, the spectrum's power "
         f"gathered {gain:.1f}× more into its lines; analysed as a constant-speed record at "

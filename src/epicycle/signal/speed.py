@@ -57,7 +57,7 @@ __all__ = ["SpeedTrack", "SpeedVariation", "frame_speeds", "speed_variation", "t
 
 #: Speed uncertainty (fraction) assumed of the frame estimate, and how much each
 #: demodulation pass divides it by: the highest order demodulated grows as it shrinks.
-_FIRST_UNCERTAINTY = 0.01
+_FIRST_UNCERTAINTY = 0.003
 _UNCERTAINTY_SHRINK = 3.0
 #: Frames whose spectra are held in memory at once.
 _FRAME_CHUNK = 32
@@ -190,6 +190,19 @@ def _usable_orders(orders, fs, speed_hz, max_deviation, frame_s):
             f"others by two frame bins ({2.0 / frame_s:g} Hz)"
         )
     return usable
+
+
+def _frame_and_orders(orders, fs, speed_hz, max_deviation, frame_s, duration_s):
+    """The frame length (s) and the usable orders at it: ``frame_s``, or longer (by steps of
+    a quarter, to a third of the record) until some order stands clear of the others by two
+    frame bins (at low speed the sidebands close in)."""
+    while True:
+        try:
+            return frame_s, _usable_orders(orders, fs, speed_hz, max_deviation, frame_s)
+        except ValueError:
+            if 1.25 * frame_s > duration_s / 3:
+                raise
+            frame_s *= 1.25
 
 
 class _FrameScores:
@@ -344,7 +357,8 @@ def frame_speeds(
     [9.9, 9.9, 9.9, 9.9, 10.1, 10.1, 10.1, 10.1]
     """
     arr, fs = check_samples(x, fs)
-    usable = _usable_orders(orders, fs, speed_hz, max_deviation, frame_s)
+    frame_s, usable = _frame_and_orders(orders, fs, speed_hz, max_deviation, frame_s,
+                                        arr.size / fs)  # fmt: skip
     y, fs_d = _decimated(arr, fs, usable.max() * speed_hz * (1 + max_deviation))
     frame, starts = _frames_of(y.size, fs_d, frame_s)
     if starts.size == 0:
@@ -382,7 +396,8 @@ def speed_variation(
     [0.0, 0.04]
     """
     arr, fs = check_samples(x, fs)
-    usable = _usable_orders(orders, fs, speed_hz, max_deviation, frame_s)
+    frame_s, usable = _frame_and_orders(orders, fs, speed_hz, max_deviation, frame_s,
+                                        arr.size / fs)  # fmt: skip
     top = usable.max() * speed_hz * (1 + max_deviation)
     factor = max(1, math.floor(_BAND_FRACTION * fs / top))
     span = max_frames * round(frame_s * fs / factor) * factor
@@ -600,7 +615,7 @@ def track_speed(
     candidates = candidates[candidates * f0 * (1 + max_deviation) + bandwidth_hz < 0.45 * fs]
     if candidates.size == 0:
         raise ValueError(f"no order lies below 0.45 fs ({0.45 * fs:g} Hz) at {f0:g} rev/s")
-    usable = _usable_orders(candidates, fs, f0, max_deviation, frame_s)
+    frame_s, usable = _frame_and_orders(candidates, fs, f0, max_deviation, frame_s, arr.size / fs)
     y, fs = _decimated(arr, fs, candidates.max() * f0 * (1 + max_deviation) + bandwidth_hz)
     frame, starts = _frames_of(y.size, fs, frame_s)
     if starts.size == 0:
