@@ -567,7 +567,8 @@ def track_speed(
     bandwidth_hz
         How fast the speed may change: each line is demodulated within ±this band (Hz at
         the nominal speed). Lines with another candidate order closer than twice the band
-        are not demodulated.
+        are not demodulated; when no line stands so clear, the band is narrowed until one
+        does.
     lines, iterations
         How many lines are demodulated, and how many times.
     frame_s
@@ -624,6 +625,13 @@ def track_speed(
     frame_times = (starts + 0.5 * frame) / fs
     first = _about_mean(f0, scorer.fraction[fine])
     speed = np.interp(np.arange(y.size) / fs, frame_times, first)
+    # at low speed the sidebands close in: the band is narrowed until the clearest line
+    # stands alone in twice it (the speed is then followed more slowly)
+    if candidates.size > 1:
+        gaps = np.abs(candidates[:, None] - candidates[None, :]) + np.diag(
+            np.full(candidates.size, np.inf)
+        )
+        bandwidth_hz = min(bandwidth_hz, 0.45 * float(np.max(np.min(gaps, axis=1))) * f0)
     # the demodulation runs on pieces of the record, each from the frames' angle, so that a
     # phase slip in one (a line lost in the noise for a moment) cannot drift the angle of
     # the rest; each piece's speed is kept away from its edges
