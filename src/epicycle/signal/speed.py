@@ -14,12 +14,13 @@ give one estimate that holds when some lines are weak (Leclère, André, Antoni 
    score of every speed in ±``max_deviation`` of the nominal one: the candidate orders'
    powers (each over the frame's median level) summed with weights r/(1 + r), r the
    order's line-to-noise ratio along a first path (a matched detector: an order where no
-   line stands adds nothing, a strong one counts most), the sum standardized per frame.
+   line stands adds nothing, a strong one counts most), as a z-score against noise alone.
    The path of speeds through the frames that maximizes the summed scores less a penalty
    on how fast the speed changes (a Viterbi search on a 0.1 % grid, refined in each frame
    on the fine grid) is the first estimate; a frame where the lines are lost follows its
-   neighbours instead of the noise's highest peak, and a speed at which only one stage's
-   sideband lattice lines up loses to the one at which all the stages' lines do.
+   neighbours instead of the noise's highest peak. The path is re-centred on the nominal
+   speed, the record's mean: a planetary stage's sideband lattice, shifted by one
+   sideband, fits the lines as well as the true one (see :func:`frame_speeds`).
 2. **Iterative phase demodulation in the angle domain.** The record is resampled at
    uniform θ (order tracking); in its order spectrum the strongest ``lines`` of the
    candidate orders (none closer than twice the demodulation band to another candidate)
@@ -28,7 +29,9 @@ give one estimate that holds when some lines are weak (Leclère, André, Antoni 
    current estimate, ε_o(θ). The errors are averaged with weights the inverse of each
    order's phase noise (what the phase does above a third of the band), and the angle is
    corrected, θ ← θ + ε. Each iteration starts from a sharper angle, so the lines it
-   demodulates are narrower.
+   demodulates are narrower; one that does not sharpen the lines is undone. The record is
+   demodulated in pieces of 30 s, each from the frames' angle, so that a phase slip in one
+   does not drift the angle of the rest.
 
 Whether the speed moves at all (:func:`speed_variation`) is judged on the frames that fix
 their speed: those whose score at it stands above what frames of noise reach. Frames lost
@@ -72,8 +75,8 @@ _BAND_FRACTION = 0.4
 #: second it expects (fraction): a 3 % wander at 0.1 Hz changes by up to 1.9 %/s.
 _COARSE_STEP = 0.001
 _RATE_PER_S = 0.02
-#: A frame fixes its speed when its score there exceeds this (robust standard deviations):
-#: on three records of white noise (li2017's 34 clear orders at 700 r/min, 128 frames
+#: A frame fixes its speed when its score there exceeds this (z against noise alone): on
+#: three records of white noise (li2017's 34 clear orders at 700 r/min, 128 frames
 #: each) the highest frame reached 5.4.
 _SEEN_SCORE = 7.0
 #: Noise power over its median, for exponentially distributed bin powers (1 / ln 2).
@@ -302,18 +305,14 @@ def _frame_path(y, fs, starts, frame, speed_hz, usable, max_deviation, frame_s):
     through them: (scorer, fine-grid index of each frame's speed, its score there)."""
     scorer = _FrameScores(y, fs, starts, frame, speed_hz, usable, max_deviation)
     sigma = _RATE_PER_S * frame_s / _COARSE_STEP
-    weights = np.ones(usable.size)
-    for _ in range(1):
-        scores = scorer.scores(weights)
-        coarse = scorer.coarse(scores)
-        fine = scorer.refined(scores, _viterbi(coarse, sigma)[0])
-        # matched weights: an order counts by how far its line stands out of the noise
-        ratio = scorer.line_to_noise(fine)
-        if not np.any(ratio > 0):
-            break
-        weights = ratio / (1.0 + ratio)
-    scores = scorer.scores(weights)
+    scores = scorer.scores(np.ones(usable.size))
     fine = scorer.refined(scores, _viterbi(scorer.coarse(scores), sigma)[0])
+    # matched weights: an order counts by how far its line stands out of the noise along
+    # the first path
+    ratio = scorer.line_to_noise(fine)
+    if np.any(ratio > 0):
+        scores = scorer.scores(ratio / (1.0 + ratio))
+        fine = scorer.refined(scores, _viterbi(scorer.coarse(scores), sigma)[0])
     return scorer, fine, scores[np.arange(fine.size), fine]
 
 
