@@ -40,14 +40,7 @@ def _diagnose(records, gearsets, point, case, snr_db=None, seed=0, baseline=None
 @pytest.mark.parametrize("snr_db", [None, 10.0, 0.0, SNR_LIMIT_DB])
 @pytest.mark.parametrize("point", list(OPERATING_POINTS))
 @pytest.mark.parametrize("case", list(CASES))
-def test_the_diagnosis_names_the_damaged_planet_group(
-    records, gearsets, point, case, snr_db, request
-):
-    if (point, case, snr_db) == ("faster", "p2s", SNR_LIMIT_DB):
-        # The interval search without a per-impulse threshold (which ended the wrong gears
-        # under speed wander) reaches a significance of 2.4-3.3 here, under its 5: the
-        # stage is named, the gear left open. Pinned until the search is more sensitive.
-        request.applymarker(pytest.mark.xfail(strict=True, reason="issue #12 item 3"))
+def test_the_diagnosis_names_the_damaged_planet_group(records, gearsets, point, case, snr_db):
     result = _diagnose(records, gearsets, point, case, snr_db)
     if case == "healthy":
         assert (result.verdict, result.stage, result.member) == ("healthy", None, None)

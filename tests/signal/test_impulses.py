@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import tracemalloc
+
 import numpy as np
 import pytest
 
-from epicycle.signal import envelope
+from epicycle.signal import envelope, impulses
 from epicycle.signal.impulses import find_impulse_pairs
 
 FS = 5120.0
@@ -56,6 +58,15 @@ def _ringing_pairs(rng):
                 x[i : i + ring] += size * np.exp(-lag / decay) * np.sin(2 * np.pi * resonance * lag)
     x += rng.normal(0, np.sqrt(np.mean(x**2) / 10 ** (rng.uniform(-5, 15) / 10)), x.size)
     return envelope(x, FS, band=(resonance - 600, resonance + 600)), period, interval
+
+
+def _noise_envelope(rng):
+    """The envelope of band-passed white noise (1.2 kHz wide around 0.8–1.9 kHz) of 8–20
+    periods, and the period (50–260 ms) to search for in it."""
+    period = rng.uniform(0.05, 0.26)
+    n = int((rng.integers(8, 21) + 0.5) * period * FS)
+    centre = rng.uniform(800.0, 1900.0)
+    return envelope(rng.normal(size=n), FS, band=(centre - 600, centre + 600)), period
 
 
 @pytest.mark.parametrize(
@@ -187,3 +198,62 @@ def test_a_strike_s_own_echo_is_not_taken_for_the_second_strike():
     assert pairs.interval_s == pytest.approx(interval, abs=1e-3)
     with pytest.raises(ValueError, match="min_interval_s"):
         find_impulse_pairs(env, FS, period_range_s=(0.1, 0.15), min_interval_s=0.06)
+
+
+def test_a_second_strike_several_times_weaker_than_the_first_is_found():
+    # epicycle's own records strike a second time 2-8x weaker than the first (issue #12):
+    # drawn periods, intervals and ratios in a noise floor that hides most single weak
+    # strikes; what is found is right, and most are found
+    rng = np.random.default_rng(5)
+    found = 0
+    for seed in range(20):
+        period, ratio = rng.uniform(0.06, 0.2), rng.uniform(1 / 8, 1 / 2)
+        interval, duration = period * rng.uniform(0.15, 0.45), 12 * period + 0.5
+        env = _train(period, interval, duration, ratio=ratio, jitter=0.002 * period, seed=seed)
+        env += 0.3 * np.abs(rng.normal(size=env.size))
+        try:
+            pairs = find_impulse_pairs(env, FS, period_range_s=(0.85 * period, 1.15 * period))
+        except ValueError:
+            continue
+        found += 1
+        assert abs(pairs.interval_s - interval) < 3 * pairs.interval_std_s + 3e-4
+    assert found >= 10
+
+
+def test_band_passed_noise_seldom_shows_a_pair():
+    # the null between the period's harmonics keeps false pairs at about 1 % (the benchmark
+    # measures it on 400 draws); of 30 draws at most two (binomial, 1 %: P(3 or more) = 0.3 %)
+    rng = np.random.default_rng(20)
+    reported = 0
+    for _ in range(30):
+        env, period = _noise_envelope(rng)
+        try:
+            find_impulse_pairs(env, FS, period_range_s=(0.85 * period, 1.15 * period))
+        except ValueError as exc:
+            assert "no interval stands out" in str(exc)
+            continue
+        reported += 1
+    assert reported <= 2
+
+
+def _peak_bytes(env):
+    tracemalloc.start()
+    try:
+        find_impulse_pairs(env, FS, period_s=0.0769, min_interval_s=0.005)
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_the_search_s_memory_grows_only_by_a_float32_copy_of_the_envelope(monkeypatch):
+    # a 1-hour record must fit in memory (issue #14): blocks handled in chunks, so that
+    # beyond its float32 onset signal (4 bytes a sample) the search takes what a chunk
+    # takes; chunks made small here so that short records show it
+    monkeypatch.setattr(impulses, "CHUNK_SAMPLES", 1 << 12)
+    monkeypatch.setattr(impulses, "SPECTRUM_SEGMENT_SAMPLES", 1 << 13)
+    rng = np.random.default_rng(0)
+    short, long = (np.abs(rng.normal(size=n)) for n in (1 << 16, 1 << 18))
+    for env in (short, long):
+        env[np.arange(100, env.size - 100, round(0.0769 * FS))] += 20.0
+    growth = (_peak_bytes(long) - _peak_bytes(short)) / (long.size - short.size)
+    assert growth < 6.0

@@ -40,6 +40,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.fft
 import scipy.ndimage
 import scipy.signal
 import scipy.stats
@@ -59,12 +60,22 @@ REFINE_REACH = 0.03
 MAX_BLOCKS = 8
 #: Fewest blocks a spread can be measured from.
 MIN_BLOCKS = 3
+#: Fewest periods in a block: between the harmonics of one period there is no null.
+MIN_PERIODS_PER_BLOCK = 2
+#: Harmonics of the period on which the lag products are projected (a pair's products
+#: repeat as sharply as its strikes; three keep their power under a 1 % timing scatter).
+PROJECTION_HARMONICS = 3
+#: Samples of the onset signal handled at once: the search's memory beyond its float32
+#: onset signal does not grow with the record.
+CHUNK_SAMPLES = 1 << 17
+#: Longest segment whose spectrum finds the period; a longer record averages segments' spectra.
+SPECTRUM_SEGMENT_SAMPLES = 1 << 20
 #: Each block's interval is looked for within this fraction of the period of the
 #: whole record's peak: three standard deviations of a 1 % timing scatter of both impulses.
 BLOCK_SEARCH_FRACTION = 0.045
 #: The interval's peak must stand this many robust standard deviations (1.4826 MAD) over
 #: the other lags of the search: noise alone reaches about 3 over a hundred lags.
-PEAK_SIGNIFICANCE = 5.0
+PEAK_SIGNIFICANCE = 5.5
 #: Smoothing of the envelope before its derivative is taken (s), at least two samples.
 ONSET_SMOOTHING_S = 2e-4
 #: The 1σ quantile of the normal distribution: a stated 1σ interval holds the truth this often.
@@ -130,18 +141,110 @@ def impulse_times(
     array([0.2, 0.7])
     """
     env, fs = check_samples(envelope, fs)
-    median = float(np.median(env))
-    mad = float(np.median(np.abs(env - median))) or float(np.std(env))
+    work = env.astype(np.float32)  # scratch for the median and MAD, reordered in place
+    median = _median_in_place(work)
+    np.abs(np.subtract(work, np.float32(median), out=work), out=work)
+    mad = _median_in_place(work) or float(np.std(env))
+    del work
     distance = max(1, round(min_separation_s * fs))
-    peaks, props = scipy.signal.find_peaks(env, height=median + threshold * mad, distance=distance)
-    return peaks / fs, props["peak_heights"]
+    # a chunk at a time; the margin lets a higher peak just across a chunk's edge remove a
+    # lower one within min_separation_s of it, as one pass over the record would
+    margin = 4 * distance
+    times, heights = [], []
+    for c0, c1 in _chunks(0, env.size):
+        a = max(0, c0 - margin)
+        peaks, props = scipy.signal.find_peaks(
+            env[a : min(env.size, c1 + margin)], height=median + threshold * mad, distance=distance
+        )
+        core = (peaks + a >= c0) & (peaks + a < c1)
+        times.append(peaks[core] + a)
+        heights.append(props["peak_heights"][core])
+    return np.concatenate(times) / fs, np.concatenate(heights)
 
 
-def _onsets(env: NDArray, fs: float) -> NDArray:
-    """The positive part of the smoothed envelope's derivative, mean removed."""
+def _median_in_place(values: NDArray) -> float:
+    """The median of ``values``, which it reorders (no copy of a long record is made)."""
+    middle = values.size // 2
+    if values.size % 2:
+        values.partition(middle)
+        return float(values[middle])
+    values.partition((middle - 1, middle))
+    return 0.5 * (float(values[middle - 1]) + float(values[middle]))
+
+
+def _onsets(env: NDArray, fs: float) -> NDArray[np.float32]:
+    """The positive part of the smoothed envelope's derivative, mean removed, as float32,
+    computed ``CHUNK_SAMPLES`` at a time (each chunk with the smoothing kernel's reach of
+    its neighbours: the same values as one pass over the record)."""
     sigma = max(2.0, ONSET_SMOOTHING_S * fs)
-    rise = np.maximum(scipy.ndimage.gaussian_filter1d(env, sigma, order=1), 0.0)
-    return rise - rise.mean()
+    reach = int(4.0 * sigma + 0.5)  # gaussian_filter1d's own truncation at 4σ
+    onset = np.empty(env.size, dtype=np.float32)
+    for c0 in range(0, env.size, CHUNK_SAMPLES):
+        c1 = min(env.size, c0 + CHUNK_SAMPLES)
+        a, b = max(0, c0 - reach), min(env.size, c1 + reach)
+        rise = scipy.ndimage.gaussian_filter1d(env[a:b], sigma, order=1)
+        onset[c0:c1] = np.maximum(rise[c0 - a : c1 - a], 0.0)
+    onset -= np.float32(np.mean(onset, dtype=np.float64))
+    return onset
+
+
+def _chunks(start: int, stop: int):
+    """``(c0, c1)`` pieces of at most ``CHUNK_SAMPLES`` covering ``start…stop``."""
+    for c0 in range(start, stop, CHUNK_SAMPLES):
+        yield c0, min(stop, c0 + CHUNK_SAMPLES)
+
+
+def _tail(onset: NDArray, c0: int, c1: int, max_lag: int) -> NDArray[np.float64]:
+    """``onset[c0 : c1 + max_lag]`` as float64, zero past the record's end."""
+    tail = np.zeros(c1 - c0 + max_lag)
+    piece = onset[c0 : min(onset.size, c1 + max_lag)]
+    tail[: piece.size] = piece
+    return tail
+
+
+def _autocorrelation(onset: NDArray, max_lag: int) -> NDArray[np.float64]:
+    """Σ_t o(t) o(t + τ) for τ = 0…``max_lag``, summed chunk by chunk."""
+    out = np.zeros(max_lag + 1)
+    for c0, c1 in _chunks(0, onset.size):
+        tail = _tail(onset, c0, c1, max_lag)
+        size = scipy.fft.next_fast_len(tail.size, real=True)
+        spectrum = scipy.fft.rfft(tail, size) * scipy.fft.rfft(onset[c0:c1], size).conj()
+        out += scipy.fft.irfft(spectrum, size)[: max_lag + 1]
+    return out
+
+
+def _lag_projections(
+    onset: NDArray, start: int, stop: int, max_lag: int, cycles_per_sample: NDArray
+) -> NDArray[np.complex128]:
+    """C(f, τ) = Σ_t o(t) o(t + τ) e^(−2πi f t) over ``start ≤ t < stop`` for every
+    frequency f (cycles per sample; t counted from the record's start) and
+    τ = 0…``max_lag``, summed chunk by chunk."""
+    out = np.zeros((cycles_per_sample.size, max_lag + 1), dtype=complex)
+    for c0, c1 in _chunks(start, stop):
+        tail = _tail(onset, c0, c1, max_lag)
+        size = scipy.fft.next_fast_len(tail.size)
+        spectrum = scipy.fft.fft(tail, size)
+        head = onset[c0:c1].astype(np.float64)
+        t = np.arange(c0, c1)
+        for j, f in enumerate(cycles_per_sample):
+            # Σ_t w(t) x(t + τ) = IFFT(X · conj(FFT(conj w))), w = o e^(−2πi f t); no wrap
+            # into τ ≥ 0 when the transform is as long as the tail
+            turned = scipy.fft.fft(head * np.exp(2j * np.pi * ((f * t) % 1.0)), size)
+            out[j] += scipy.fft.ifft(spectrum * turned.conj())[: max_lag + 1]
+    return out
+
+
+def _spectrum_power(onset: NDArray) -> tuple[NDArray[np.float64], int]:
+    """The onset's power spectrum (Hann window, zero-padded 4×), averaged over segments of
+    at most ``SPECTRUM_SEGMENT_SAMPLES``, and the padded length."""
+    length = min(onset.size, SPECTRUM_SEGMENT_SAMPLES)
+    count = onset.size // length
+    window = np.hanning(length)
+    power = np.zeros(2 * length + 1)
+    for k in range(count):
+        segment = onset[k * length : (k + 1) * length] * window
+        power += np.abs(scipy.fft.rfft(segment, 4 * length)) ** 2
+    return power / count, 4 * length
 
 
 def _period_from_onsets(onset: NDArray, fs: float, low: float, high: float) -> tuple[float, float]:
@@ -150,21 +253,19 @@ def _period_from_onsets(onset: NDArray, fs: float, low: float, high: float) -> t
     (its peak near k periods, over k), and the spread of those estimates as its uncertainty
     (at least half a sample over the longest lag)."""
     n = onset.size
-    pad = 4 * n
-    power = np.abs(np.fft.rfft(onset * np.hanning(n), pad)) ** 2
+    power, pad = _spectrum_power(onset)
     step = fs / pad
     fundamentals = np.arange(1.0 / high, 1.0 / low, step)
     k = np.arange(1, PERIOD_HARMONICS + 1)
     index = np.minimum(np.rint(np.outer(fundamentals, k) / step).astype(np.int64), power.size - 1)
     period = 1.0 / float(fundamentals[np.argmax(power[index].sum(axis=1))])
     cycles = np.arange(1, max(1, min(REFINE_CYCLES, int(n / (period * fs)) - 2)) + 1)
-    spectrum = np.fft.rfft(onset, 2 * n)
-    correlation = np.fft.irfft(spectrum * spectrum.conj())[:n]
     reach = max(2, int(REFINE_REACH * period * fs))
+    correlation = _autocorrelation(onset, min(n - 1, round(cycles[-1] * period * fs) + reach + 1))
     estimates = []
     for c in cycles:
         centre = round(c * period * fs)
-        lo, hi = max(1, centre - reach), min(n - 2, centre + reach)
+        lo, hi = max(1, centre - reach), min(correlation.size - 2, centre + reach)
         i = lo + int(np.argmax(correlation[lo : hi + 1]))
         estimates.append(_peak_position(correlation, i) / fs / c)
     refined = float(np.average(estimates, weights=cycles**2))
@@ -173,21 +274,31 @@ def _period_from_onsets(onset: NDArray, fs: float, low: float, high: float) -> t
 
 
 def _block_projections(onset: NDArray, fs: float, period: float, max_lag: int):
-    """|C_b(τ)| for τ = 0…``max_lag`` samples in each block of whole periods, and the
-    complex C_b themselves (for the phase of the first strike)."""
+    """In each block of whole periods (at least ``MIN_PERIODS_PER_BLOCK``), the power of the
+    lag products' projections on the period's first ``PROJECTION_HARMONICS`` harmonics,
+    Σ_h |C_b(h/P, τ)|², the same on as many frequencies between the harmonics, where a
+    train at the period has no power (the null), and the complex C_b(1/P, τ) (for the
+    phase of the first strike)."""
     samples = period * fs
     cycles = max(0, int((onset.size - max_lag - 1) // samples))
-    per_block = max(1, math.ceil(cycles / MAX_BLOCKS))
+    per_block = max(MIN_PERIODS_PER_BLOCK, math.ceil(cycles / MAX_BLOCKS))
     count = cycles // per_block
-    turn = np.exp(2j * np.pi * np.arange(onset.size) / samples)  # correlate conjugates it
-    projections = np.empty((count, max_lag + 1), dtype=complex)
+    # between harmonics: the offset at which the block's per_block strikes sum to zero
+    offset = (per_block // 2) / per_block
+    harmonics = np.arange(1, PROJECTION_HARMONICS + 1, dtype=float)
+    frequencies = np.concatenate([harmonics, harmonics + offset]) / samples
+    power = np.empty((count, max_lag + 1))
+    null = np.empty((count, max_lag + 1))
+    first = np.empty((count, max_lag + 1), dtype=complex)
     for b in range(count):
         start = round(b * per_block * samples)
         stop = round((b + 1) * per_block * samples)
-        head = onset[start:stop] * turn[start:stop]
-        tail = onset[start : stop + max_lag]
-        projections[b] = scipy.signal.correlate(tail, head, mode="valid", method="fft")
-    return np.abs(projections), projections
+        c = _lag_projections(onset, start, stop, max_lag, frequencies)
+        magnitude = np.abs(c) ** 2
+        power[b] = magnitude[: harmonics.size].sum(axis=0)
+        null[b] = magnitude[harmonics.size :].sum(axis=0)
+        first[b] = c[0]
+    return power, null, first
 
 
 def _peak_position(values: NDArray, i: int) -> float:
@@ -225,7 +336,8 @@ def find_impulse_pairs(
         fault line), and its standard uncertainty.
     min_interval_s
         Shortest interval that two distinct strikes can have (s): lags up to this are one
-        strike. Default: the width of the onset signal's own (zero-lag) lobe.
+        strike. Lags within the onset signal's own (zero-lag) lobe are one strike in any
+        case (the default).
 
     Raises
     ------
@@ -283,21 +395,22 @@ def find_impulse_pairs(
         period, period_std = float(period_s), float(period_std_s)
 
     max_lag = int(period * fs / 2)
-    magnitudes, projections = _block_projections(onset, fs, period, max_lag)
-    count = magnitudes.shape[0]
+    power, null, projections = _block_projections(onset, fs, period, max_lag)
+    del onset  # impulse_times (below) needs a scratch copy of its own
+    count = power.shape[0]
     if count < MIN_BLOCKS:
         raise ValueError(
-            f"the record holds {count} block(s) of whole periods of {1e3 * period:.2f} ms "
-            f"before the last half period; the interval's spread needs {MIN_BLOCKS}"
+            f"the record holds {count} block(s) of {MIN_PERIODS_PER_BLOCK} or more whole "
+            f"periods of {1e3 * period:.2f} ms before the last half period; the interval's "
+            f"spread needs {MIN_BLOCKS}"
         )
-    summed = magnitudes.sum(axis=0)
+    magnitudes = np.sqrt(power)
+    summed = np.sqrt(power.sum(axis=0))
     # the zero-lag lobe: one strike's own onset, as long as the lags stay above half its top
     lobe = int(np.argmax(summed < 0.5 * summed[0])) if np.any(summed < 0.5 * summed[0]) else 0
-    shortest = (
-        max(math.ceil(float(min_interval_s) * fs), 1)
-        if min_interval_s is not None
-        else max(2 * lobe, 1)
-    )
+    # a lag inside that lobe is never a second strike, whatever the caller's shortest
+    given = 0 if min_interval_s is None else math.ceil(float(min_interval_s) * fs)
+    shortest = max(given, 2 * lobe, 1)
     if shortest >= max_lag - 2:
         raise ValueError(
             f"no lags between one strike ({1e3 * shortest / fs:.2f} ms) and half the period "
@@ -319,16 +432,17 @@ def find_impulse_pairs(
     peak = lo + int(np.argmax(window))
     at = _peak_position(smooth, peak)
 
-    rest = np.delete(searched, np.arange(max(0, lo - shortest), hi - shortest + 1))
-    if rest.size < 3:
-        rest = searched
+    # the null: the same lags projected between the harmonics, where pairs at the period
+    # leave nothing and the rest (noise, a strike's products with noise) as much as on them
+    rest = np.sqrt(null.sum(axis=0))[shortest:]
     floor = float(np.median(rest))
     mad = 1.4826 * float(np.median(np.abs(rest - floor))) or float(np.std(rest)) or 1.0
     significance = (float(summed[first_peak]) - floor) / mad
     if significance < PEAK_SIGNIFICANCE:
         raise ValueError(
             f"no interval stands out: the strongest lag ({1e3 * first_peak / fs:.2f} ms) is "
-            f"{significance:.1f} robust σ over the others, under {PEAK_SIGNIFICANCE:g}; "
+            f"{significance:.1f} robust σ over the same lags between the period's harmonics, "
+            f"under {PEAK_SIGNIFICANCE:g}; "
             "no pair is visible"
         )
     widen = float(scipy.stats.t.ppf(_ONE_SIGMA, count - 1))
