@@ -46,8 +46,9 @@ def _member_finding(diagnosis):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue #12 item 3: the block-wise interval search finds this record's weak second "
-    "strike at a significance of 2.4-3.3, under its 5 (the planet is still named)",
+    reason="issue #12 item 3: this record's weak second strike (z 4.6 in the whole record's "
+    "synchronous average, the strong one 71) reaches 2.3 of the null between the harmonics, "
+    "under its 5.5 (the planet is still named)",
 )
 def test_no_pair_interval_is_shorter_than_a_strike(peer_600, carrier_record):
     x, fs = carrier_record

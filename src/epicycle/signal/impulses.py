@@ -15,18 +15,27 @@ one period, and never thresholds single impulses before averaging:
 2. the period is the one given (the fault line the envelope spectrum measured), or the
    fundamental whose first five harmonics carry the most power of the onset signal's
    spectrum within ``period_range_s``;
-3. the record is cut into blocks of whole periods. In each block, the lag product
-   o(t)·o(t + τ) for lags τ below half a period is projected on the period's cycle,
-   C_b(τ) = Σ_t o(t) o(t + τ) e^(−2πi t/P): a pair struck every period makes a spike
-   train at τ = interval, stationary parts (noise, mesh beats) cancel over whole periods,
-   and the magnitude |C_b| does not care where in its block (how far the wander moved it)
-   the pair lies;
-4. each block's peak near the strongest lag of Σ_b |C_b| is that block's interval; their
+3. the record is cut into blocks of whole periods (at least two). In each block, the lag
+   product o(t)·o(t + τ) for lags τ below half a period is projected on the period's first
+   three harmonics, C_b(h, τ) = Σ_t o(t) o(t + τ) e^(−2πi h t/P): a pair struck every
+   period makes a spike train at τ = interval, whose power the harmonics share, stationary
+   parts (noise, mesh beats) cancel over whole periods, and the magnitudes |C_b| do not
+   care where in its block (how far the wander moved it) the pair lies. The statistic is
+   S(τ) = (Σ_b Σ_h |C_b(h, τ)|²)^½;
+4. the same lags projected *between* the harmonics, at h + j/M for a block of M periods
+   (where M strikes a period apart sum to zero), hold no pair but everything else (noise,
+   a strong strike's products with the noise after it) as much as S does: they are the
+   null, made from the record itself. The interval's peak must stand ``PEAK_SIGNIFICANCE``
+   robust standard deviations of the null over its median, or no pair is reported;
+5. each block's peak near the strongest lag of S is that block's interval; their
    spread is the measured scatter (timing scatter, wander and noise together). The
-   interval is the peak of Σ_b |C_b| smoothed by a Gaussian of that spread (the kernel is
+   interval is the peak of S smoothed by a Gaussian of that spread (the kernel is
    as wide as the timing scatter, never a fixed two samples), and its uncertainty is the
    spread over the square root of the block count, widened by Student's t for the few
    blocks (checked for coverage in ``tests/signal/test_impulses.py``).
+
+Everything is done ``CHUNK_SAMPLES`` at a time: beyond the float32 onset signal, the
+search's memory does not grow with the record (an hour at 5120 Hz fits in a few hundred MB).
 
 A strike is not one instant: a missing tooth changes its mesh both when it would come
 into contact and when it would leave it, a contact duration later, and the mesh rings at
@@ -73,8 +82,9 @@ SPECTRUM_SEGMENT_SAMPLES = 1 << 20
 #: Each block's interval is looked for within this fraction of the period of the
 #: whole record's peak: three standard deviations of a 1 % timing scatter of both impulses.
 BLOCK_SEARCH_FRACTION = 0.045
-#: The interval's peak must stand this many robust standard deviations (1.4826 MAD) over
-#: the other lags of the search: noise alone reaches about 3 over a hundred lags.
+#: The interval's peak must stand this many robust standard deviations (1.4826 MAD) of the
+#: null (the lags between the harmonics) over its median: on 400 envelopes of band-passed
+#: noise the largest lag reached it in 1 (``benchmarks/bench_impulse_pairs.py false``).
 PEAK_SIGNIFICANCE = 5.5
 #: Smoothing of the envelope before its derivative is taken (s), at least two samples.
 ONSET_SMOOTHING_S = 2e-4
