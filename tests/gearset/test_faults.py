@@ -136,15 +136,15 @@ def _placed(fault):
 @given(
     st.sampled_from([k for k in FAULT_KINDS.values() if issubclass(k.cls, BearingDefect)]),
     st.sampled_from(["issa", "hssa", "pl_1", "pl_2", "pl_3"]),
-    st.floats(1e-3, 1e6, allow_nan=False),
-    st.floats(1e-6, 1e-2, allow_nan=False),
+    st.floats(1e-6, 0.1, allow_nan=False),
+    st.floats(1e-7, 0.1, allow_nan=False),
 )
-def test_any_bearing_defect_is_written_as_parse_fault_reads_it(entry, target, force, duration):
-    fault = entry.cls(target, force_n=force, duration_s=duration)
+def test_any_bearing_defect_is_written_as_parse_fault_reads_it(entry, target, width, depth):
+    fault = entry.cls(target, width_m=width, depth_m=depth)
     parsed = parse_fault(fault.spec, GRC750)
     assert type(parsed) is entry.cls and parsed.gear == target
-    assert parsed.force_n == pytest.approx(force, rel=1e-11)
-    assert parsed.duration_s == pytest.approx(duration, rel=1e-11)
+    assert parsed.width_m == pytest.approx(width, rel=1e-11)
+    assert parsed.depth_m == pytest.approx(depth, rel=1e-11)
     # a bearing defect damages no tooth
     assert parsed.place(GRC750).flanks == ()
 

@@ -15,8 +15,8 @@ def test_a_sweep_labels_bearing_defects_and_fixed_axis_gears_as_their_candidates
         "pitch_diameter": "39.04 mm",
     }  # fmt: skip
     rig = build(description)
-    assert fault_labels(parse_fault("bearing_outer:pb_2:force=1kN", rig), rig) == (
+    assert fault_labels(parse_fault("bearing_outer:pb_2:width=1mm", rig), rig) == (
         "pb.outer", "1"
     )  # fmt: skip
-    assert fault_labels(parse_fault("bearing_inner:mb:force=1kN", rig), rig) == ("mb.inner", "0")
+    assert fault_labels(parse_fault("bearing_inner:mb:width=1mm", rig), rig) == ("mb.inner", "0")
     assert fault_labels(parse_fault("missing_tooth:w1", rig), rig) == ("w1", "0")

@@ -416,9 +416,10 @@ class BearingDefect(ToothFault):
     ``gear`` names the bearing, ``<bearing>_<n>`` for the bearing of planet n of a planet
     group (``pl_1``). The defect strikes at BPFO, BPFI or 2 × BSF
     (:mod:`epicycle.gearset.bearings`) with a random slip of the interval of
-    :attr:`SLIP` (Randall & Antoni 2011: 1–2 %); each strike is a half-sine force of
-    peak ``force_n`` at the centre of the load zone and ``duration_s`` long on the
-    bearing's body, weighted by the load distribution where the defect is
+    :attr:`SLIP` (Randall & Antoni 2011: 1–2 %). It is a spall ``width_m`` long in the
+    rolling direction and ``depth_m`` deep: each element crossing it drops in and the
+    bearing loses the part of its support that element carried, which follows from the
+    bearing's load, its geometry and where the defect is in the load zone
     (:mod:`epicycle.dynamics.bearing_defect`). It damages no tooth.
     """
 
@@ -428,8 +429,10 @@ class BearingDefect(ToothFault):
     #: Standard deviation of each interval between strikes, as a fraction of its mean.
     SLIP: ClassVar[float] = 0.015
 
-    force_n: float
-    duration_s: float = 1e-4
+    width_m: float
+    #: A spall's depth; deeper than an element can drop into it (w²/8R, a few µm to tens
+    #: of µm), the depth no longer matters.
+    depth_m: float = 1e-4
 
     @classmethod
     def check_target(cls, gearset: GearSet, gear: str, stage: str | None) -> None:
@@ -470,28 +473,33 @@ def bearing_targets(gearset: GearSet) -> list[str]:
 
 
 _BEARING_PARAMETERS = (
-    FaultParameter("force", "force_n", "force", "N", "peak force of a strike", low_open=True),
     FaultParameter(
-        "duration", "duration_s", "time", "ms", "duration of a strike (half sine)", low_open=True
+        "width", "width_m", "length", "mm", "length of the defect along the rolling direction",
+        low_open=True, high=0.1,
     ),
-)
+    FaultParameter(
+        "depth", "depth_m", "length", "mm", "depth of the defect", low_open=True, high=0.1
+    ),
+)  # fmt: skip
 
 
 @register_fault("bearing_outer", parameters=_BEARING_PARAMETERS,
-                example="bearing_outer:pl_1:force=2000N")  # fmt: skip
+                example="bearing_outer:pl_1:width=2mm")  # fmt: skip
 @dataclass(frozen=True)
 class OuterRaceDefect(BearingDefect):
     """A localized defect on a bearing's outer race: strikes at BPFO.
 
-    >>> OuterRaceDefect("issa", force_n=500.0).spec
-    'bearing_outer:issa:force=500N'
+    >>> OuterRaceDefect("issa", width_m=2e-3).spec
+    'bearing_outer:issa:width=2mm'
+    >>> OuterRaceDefect("issa", width_m=1e-3, depth_m=2e-5).spec
+    'bearing_outer:issa:width=1mm:depth=0.02mm'
     """
 
     location: ClassVar[str] = "outer"
 
 
 @register_fault("bearing_inner", parameters=_BEARING_PARAMETERS,
-                example="bearing_inner:issa:force=1000N")  # fmt: skip
+                example="bearing_inner:issa:width=1mm")  # fmt: skip
 @dataclass(frozen=True)
 class InnerRaceDefect(BearingDefect):
     """A localized defect on a bearing's inner race: strikes at BPFI."""
@@ -500,7 +508,7 @@ class InnerRaceDefect(BearingDefect):
 
 
 @register_fault("bearing_element", parameters=_BEARING_PARAMETERS,
-                example="bearing_element:hssa:force=1000N")  # fmt: skip
+                example="bearing_element:hssa:width=1mm")  # fmt: skip
 @dataclass(frozen=True)
 class RollingElementDefect(BearingDefect):
     """A localized defect on a rolling element: strikes at 2 × BSF."""

@@ -1,0 +1,70 @@
+"""Planet-bearing defects diagnosed at 0 dB: detection and false-alarm rates over noise
+seeds, loads, slips and defect sizes (the table of docs/drivetrain.md, section 5).
+
+    PYTHONPATH=src python benchmarks/bearing_table.py rig|grc750 [--seeds 2]
+
+Prints one row per case: the fault, load, slip, the diagnosis of each channel and seed as
+verdict/stage/member, and the share named right.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import epicycle  # noqa: E402
+from builders import build, diagnose_channel, grc750_estimated, rig_drivetrain  # noqa: E402
+from epicycle.diagnosis import required_duration_s  # noqa: E402
+from epicycle.gearset.faults import BearingDefect, parse_fault  # noqa: E402
+
+CHANNELS = ("rot_acc:r", "housing_acc")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("drivetrain", choices=("rig", "grc750"))
+    parser.add_argument("--seeds", type=int, default=2)
+    args = parser.parse_args()
+    if args.drivetrain == "rig":
+        bearing, stage, rated = "pb_1", "1", 100.0
+        make = lambda load: build(rig_drivetrain(load_nm=load))  # noqa: E731
+        fs = None
+    else:
+        bearing, stage, rated = "pl_1", "1", 4242.0
+        base = grc750_estimated()
+        make = lambda load: base.with_operating(load_torque_nm=load)  # noqa: E731
+        fs = 6144.0
+    cases = [(None, 1.0, BearingDefect.SLIP)]
+    cases += [(f"bearing_{loc}:{bearing}:width={w}mm", 1.0, BearingDefect.SLIP)
+              for loc in ("inner", "outer", "element") for w in (1, 3)]  # fmt: skip
+    cases += [(f"bearing_inner:{bearing}:width=1mm", 0.5, BearingDefect.SLIP),
+              (None, 0.5, BearingDefect.SLIP),
+              (f"bearing_inner:{bearing}:width=1mm", 1.0, 0.02),
+              (f"bearing_outer:{bearing}:width=1mm", 1.0, 0.01)]  # fmt: skip
+    for spec, load, slip in cases:
+        gs = make(rated * load)
+        BearingDefect.SLIP = slip
+        faults = [parse_fault(spec, gs)] if spec else []
+        need, _ = required_duration_s(gs)
+        options = {"fs_hz": fs} if fs else {}
+        record = epicycle.simulate(gs, need + 0.05, faults=faults, **options)
+        want = ("healthy", None, None) if spec is None else (
+            "damaged", stage, f"{bearing.split('_')[0]}.{spec.split(':')[0].split('_')[1]}")
+        outcomes, right = [], 0
+        for channel in CHANNELS:
+            for seed in range(1, args.seeds + 1):
+                d = diagnose_channel(gs, record, channel, 0.0, seed=seed)
+                got = (d.verdict, d.stage, d.member)
+                right += got == want
+                outcomes.append(f"{channel}/{seed}: {'/'.join(str(g) for g in got)}")
+        n = len(CHANNELS) * args.seeds
+        print(f"{spec or 'healthy'} | load {load:g}x | slip {slip:g} | {right}/{n} right | "
+              + "; ".join(outcomes), flush=True)  # fmt: skip
+    BearingDefect.SLIP = 0.015
+
+
+if __name__ == "__main__":
+    main()
