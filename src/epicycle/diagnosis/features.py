@@ -114,10 +114,12 @@ class HarmonicComb:
         Envelope power in the present, unambiguous harmonics (sum of their peak bins ±1)
         and in their carrier sidebands ``sidebands_hz``.
     sidebands_hz
-        For a planet, the sidebands k·f_fault ± m·f_pass (m = 1, 2) of the counted
-        harmonics that are significant peaks on no healthy line and no harmonic of the
-        comb: the planet's passing of the sensor spreads a fault line into them, so their
-        power is the fault's (McFadden & Smith 1985; Feng & Zuo 2012).
+        For a planet or a bearing, the sidebands k·f_fault ± m·f_mod (m = 1, 2) of the
+        counted harmonics that are significant peaks on no healthy line and no harmonic of
+        the comb, f_mod each rate of :func:`modulation_rates_hz`: the planet's passing of
+        the sensor (McFadden & Smith 1985; Feng & Zuo 2012), a bearing defect's turning
+        through its load zone (Randall & Antoni 2011, §2.3) spread a fault line into them,
+        so their power is the fault's.
     significance
         The threshold a harmonic's peak had to clear (``comb_significance`` of the number
         of bands tried).
@@ -325,6 +327,20 @@ def _near(lines: NDArray, f: float, tolerance: float) -> bool:
     return lines.size > 0 and float(np.min(np.abs(lines - f))) <= tolerance
 
 
+def modulation_rates_hz(candidate: Candidate) -> tuple[float, ...]:
+    """The rates that amplitude-modulate a candidate's impulses as a fixed sensor sees
+    them, which spread its fault lines into sidebands: a planet's passing of the sensor
+    (its carrier's speed); a bearing defect's turning through its load zone and, in a
+    planet, the carrier's (:attr:`~epicycle.diagnosis.candidates.Candidate.modulation_hz`);
+    none for other gears.
+    """
+    if candidate.kind == "planet":
+        return (candidate.passing_hz or 0.0,)
+    if candidate.kind == "bearing":
+        return candidate.modulation_hz
+    return ()
+
+
 def _carrier_sidebands(
     candidate: Candidate,
     counted_hz: NDArray,
@@ -334,13 +350,13 @@ def _carrier_sidebands(
     resolution_hz: float,
     significance: float,
 ) -> NDArray:
-    """The significant sidebands k·f_fault ± m·f_pass of the counted harmonics (planets)."""
-    passing = candidate.passing_hz or 0.0
-    if candidate.kind != "planet" or passing <= 2.0 * resolution_hz:
-        return np.empty(0)
+    """The significant sidebands k·f_fault ± m·f_mod of the counted harmonics, f_mod the
+    rates that modulate the candidate's impulses (:func:`modulation_rates_hz`)."""
+    rates = [r for r in modulation_rates_hz(candidate) if r > 2.0 * resolution_hz]
     targets = [
-        h + sign * m * passing
+        h + sign * m * rate
         for h in counted_hz
+        for rate in rates
         for m in range(1, CARRIER_SIDEBAND_ORDERS + 1)
         for sign in (-1.0, 1.0)
     ]
@@ -625,7 +641,8 @@ def _comb_reach_hz(found: dict[str, Candidate]) -> float:
     """How far up the envelope spectrum the combs read: twice their highest line (their
     floors reach a fifth of a harmonic beyond it)."""
     return 2.0 * max(
-        (COMB_HARMONICS + 0.5) * c.fault_hz + CARRIER_SIDEBAND_ORDERS * (c.passing_hz or 0.0)
+        (COMB_HARMONICS + 0.5) * c.fault_hz
+        + CARRIER_SIDEBAND_ORDERS * max(modulation_rates_hz(c), default=0.0)
         for c in found.values()
     )
 

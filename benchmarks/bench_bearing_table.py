@@ -1,10 +1,12 @@
 """Planet-bearing defects diagnosed at 0 dB: detection and false-alarm rates over noise
 seeds, loads, slips and defect sizes (the table of docs/drivetrain.md, section 5).
 
-    PYTHONPATH=src python benchmarks/bearing_table.py rig|grc750 [--seeds 2]
+    PYTHONPATH=src python benchmarks/bench_bearing_table.py rig|grc750 [--seeds 2]
 
-Prints one row per case: the fault, load, slip, the diagnosis of each channel and seed as
-verdict/stage/member, and the share named right.
+Prints one row per case and noise level (none, 10 dB, 0 dB, white noise against the whole
+noise-free signal): the fault, load, slip, how many of the channels x seeds were diagnosed
+right (healthy; or damaged, stage and bearing.location named) and each diagnosis as
+verdict/stage/member.
 """
 
 from __future__ import annotations
@@ -15,10 +17,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-import epicycle  # noqa: E402
-from builders import build, diagnose_channel, grc750_estimated, rig_drivetrain  # noqa: E402
-from epicycle.diagnosis import required_duration_s  # noqa: E402
-from epicycle.gearset.faults import BearingDefect, parse_fault  # noqa: E402
+import epicycle
+from epicycle.diagnosis import required_duration_s
+from epicycle.gearset.faults import BearingDefect, parse_fault
+
+from builders import build, diagnose_channel, grc750_estimated, rig_drivetrain
 
 CHANNELS = ("rot_acc:r", "housing_acc")
 
@@ -51,18 +54,23 @@ def main() -> None:
         need, _ = required_duration_s(gs)
         options = {"fs_hz": fs} if fs else {}
         record = epicycle.simulate(gs, need + 0.05, faults=faults, **options)
-        want = ("healthy", None, None) if spec is None else (
-            "damaged", stage, f"{bearing.split('_')[0]}.{spec.split(':')[0].split('_')[1]}")
-        outcomes, right = [], 0
-        for channel in CHANNELS:
-            for seed in range(1, args.seeds + 1):
-                d = diagnose_channel(gs, record, channel, 0.0, seed=seed)
-                got = (d.verdict, d.stage, d.member)
-                right += got == want
-                outcomes.append(f"{channel}/{seed}: {'/'.join(str(g) for g in got)}")
-        n = len(CHANNELS) * args.seeds
-        print(f"{spec or 'healthy'} | load {load:g}x | slip {slip:g} | {right}/{n} right | "
-              + "; ".join(outcomes), flush=True)  # fmt: skip
+        want = (
+            ("healthy", None, None)
+            if spec is None
+            else ("damaged", stage, f"{bearing.split('_')[0]}.{spec.split(':')[0].split('_')[1]}")
+        )
+        for snr in (None, 10.0, 0.0):
+            outcomes, right = [], 0
+            seeds = range(1, (1 if snr is None else args.seeds) + 1)
+            for channel in CHANNELS:
+                for seed in seeds:
+                    d = diagnose_channel(gs, record, channel, snr, seed=seed)
+                    got = (d.verdict, d.stage, d.member)
+                    right += got == want
+                    outcomes.append(f"{channel}/{seed}: {'/'.join(str(g) for g in got)}")
+            n = len(CHANNELS) * len(seeds)
+            print(f"{spec or 'healthy'} | load {load:g}x | slip {slip:g} | snr {snr} | "
+                  f"{right}/{n} right | " + "; ".join(outcomes), flush=True)  # fmt: skip
     BearingDefect.SLIP = 0.015
 
 
