@@ -1,7 +1,10 @@
 """Planet-bearing defects diagnosed at 0 dB: detection and false-alarm rates over noise
 seeds, loads, slips and defect sizes (the table of docs/drivetrain.md, section 5).
 
-    PYTHONPATH=src python benchmarks/bench_bearing_table.py rig|grc750 [--seeds 2]
+    PYTHONPATH=src python benchmarks/bench_bearing_table.py rig|rig-motor|grc750 [--seeds 2]
+
+``rig`` and ``grc750``: the bearing of planet 1 (``pb_1``, ``pl_1``); ``rig-motor``: a
+deep-groove ball bearing ``mb`` on the rig's motor shaft (fixed axis, stage 0).
 
 Prints one row per case and noise level (none, 10 dB, 0 dB, white noise against the whole
 noise-free signal): the fault, load, slip, how many of the channels x seeds were diagnosed
@@ -21,19 +24,29 @@ import epicycle
 from epicycle.diagnosis import required_duration_s
 from epicycle.gearset.faults import BearingDefect, parse_fault
 
-from builders import build, diagnose_channel, grc750_estimated, rig_drivetrain
+from builders import (
+    build,
+    diagnose_channel,
+    grc750_estimated,
+    rig_drivetrain,
+    rig_with_motor_bearing,
+)
 
 CHANNELS = ("rot_acc:r", "housing_acc")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("drivetrain", choices=("rig", "grc750"))
+    parser.add_argument("drivetrain", choices=("rig", "rig-motor", "grc750"))
     parser.add_argument("--seeds", type=int, default=2)
     args = parser.parse_args()
     if args.drivetrain == "rig":
         bearing, stage, rated = "pb_1", "1", 100.0
         make = lambda load: build(rig_drivetrain(load_nm=load))  # noqa: E731
+        fs = None
+    elif args.drivetrain == "rig-motor":
+        bearing, stage, rated = "mb", "0", 100.0
+        make = lambda load: build(rig_with_motor_bearing(load_nm=load))  # noqa: E731
         fs = None
     else:
         bearing, stage, rated = "pl_1", "1", 4242.0

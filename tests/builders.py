@@ -397,6 +397,18 @@ GRC750_ESTIMATES: dict[str, str] = {
 }
 
 
+def rig_with_motor_bearing(**options: Any) -> dict[str, Any]:
+    """:func:`rig_drivetrain` (``options`` passed on) with a deep-groove ball bearing ``mb``
+    on the motor shaft (9 balls of 7.94 mm on a 39.04 mm pitch circle, a 6205's size): at
+    1500 r/min BPFO 89.6 Hz, BPFI 135.4 Hz, 2 × BSF 117.8 Hz."""
+    description = rig_drivetrain(**options)
+    description["bearings"]["mb"] = {
+        "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
+        "pitch_diameter": "39.04 mm",
+    }  # fmt: skip
+    return description
+
+
 def grc750_estimated_toml() -> str:
     """The grc750 preset's text with :data:`GRC750_ESTIMATES` entered, so that the
     dynamics can run it."""

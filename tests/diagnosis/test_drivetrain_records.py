@@ -1,6 +1,7 @@
 """Simulated records of a whole drivetrain (a parallel pair driving a planetary stage)
 diagnosed at 0 dB: a damaged fixed-axis gear and a damaged planet, each named with its
-stage; the healthy drivetrain healthy (issue 13, "What it must show"). A planet bearing's
+stage; the healthy drivetrain healthy (issue 13, "What it must show"); a spall on the outer
+race of the motor shaft's bearing named with its stage, bearing and race. A planet bearing's
 spall, its force following from the load its rollers carry, is named with its stage, its
 bearing and its race in a noise-free record; at 0 dB it is too weak to be seen, and is then
 called healthy, never another component."""
@@ -13,7 +14,7 @@ import epicycle
 from epicycle.diagnosis import required_duration_s
 from epicycle.gearset.faults import parse_fault
 
-from builders import build, diagnose_channel, rig_drivetrain
+from builders import build, diagnose_channel, rig_drivetrain, rig_with_motor_bearing
 
 #: The ring's rotational acceleration, the default channel; white noise as strong as the
 #: whole signal (0 dB).
@@ -75,3 +76,30 @@ def test_a_planet_bearing_spall_is_named_with_its_stage_bearing_and_race(rig, sp
 def test_a_planet_bearing_spall_too_weak_at_0_db_is_never_named_as_another_part(rig, spalled, seed):
     diagnosis = diagnose_channel(rig, spalled, CHANNEL, SNR_DB, seed=seed)
     assert diagnosis.verdict == "healthy" or diagnosis.member == "pb.outer"
+
+
+@pytest.fixture(scope="module")
+def motor_rig():
+    return build(rig_with_motor_bearing())
+
+
+@pytest.fixture(scope="module")
+def motor_spalled(motor_rig):
+    # a 1 mm spall on the outer race of the motor's ball bearing: each of its 9 balls is
+    # unloaded as it crosses (at most 0.29 kN, 0.68 ms), at BPFO 89.6 Hz
+    return _record(motor_rig, "bearing_outer:mb:width=1mm")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("channel", ["rot_acc:r", "housing_acc"])
+def test_a_shaft_bearing_spall_is_named_with_its_stage_bearing_and_race_at_0_db(
+    motor_rig, motor_spalled, channel
+):
+    diagnosis = diagnose_channel(motor_rig, motor_spalled, channel, SNR_DB, seed=1)
+    assert (diagnosis.verdict, diagnosis.stage, diagnosis.member) == ("damaged", "0", "mb.outer")
+
+
+@pytest.mark.slow
+def test_the_healthy_drivetrain_with_a_shaft_bearing_is_healthy_at_0_db(motor_rig):
+    diagnosis = diagnose_channel(motor_rig, _record(motor_rig, None), CHANNEL, SNR_DB, seed=1)
+    assert diagnosis.verdict == "healthy"

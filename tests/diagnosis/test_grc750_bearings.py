@@ -4,9 +4,9 @@ planet bearing, diagnosed at 0 dB: what the diagnosis can and cannot say today.
 A 3 mm spall on planet 1's bearing (an NJ 2232 of estimated internal geometry, carrying
 381 kN) takes 15-21 kN of the 104 kN its most loaded roller carries. Its comb is in the
 envelope (the inner race's 4-5 of 5 harmonics, noise-free) but holds 5-7 % of the
-envelope's line power against the 30 % the decision asks: the planet-pass (1.105 Hz) and mesh-beat lines of the
-healthy GRC fill the rest (docs/drivetrain.md, section 5). The diagnosis must then say
-healthy, or name the bearing right; never another part."""
+envelope's line power against the 30 % the decision asks: the planet-pass (1.105 Hz) and
+mesh-beat lines of the healthy GRC fill the rest (docs/drivetrain.md, section 5). The
+diagnosis must then say healthy, or name the bearing right; never another part."""
 
 from __future__ import annotations
 
