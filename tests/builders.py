@@ -404,7 +404,7 @@ def rig_with_motor_bearing(**options: Any) -> dict[str, Any]:
     description = rig_drivetrain(**options)
     description["bearings"]["mb"] = {
         "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
-        "pitch_diameter": "39.04 mm",
+        "pitch_diameter": "39.04 mm", "elements": "balls",
     }  # fmt: skip
     return description
 

@@ -27,7 +27,7 @@ def rig():
     description = rig_drivetrain()
     description["bearings"]["mb"] = {
         "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
-        "pitch_diameter": "39.04 mm",
+        "pitch_diameter": "39.04 mm", "elements": "balls",
     }  # fmt: skip
     return build(description)
 
@@ -52,7 +52,7 @@ def test_strikes_come_at_the_defect_frequency_with_a_slip_of_one_to_two_percent(
 def _crossing_impulse(force, cos_psi, radius_m):
     """∫ ΔF dt of one crossing, integrated here from the module's statement of the model:
     the element drops by min(h, u²/2R) and its Hertzian line contact unloads."""
-    fault, n = force.fault, LOAD_ZONE_EXPONENT
+    fault, n = force.fault, force.exponent
     speed = fault.width_m / force.crossing_s
 
     def lost(x):
@@ -105,6 +105,20 @@ def test_a_defect_takes_the_load_its_element_carries(rig):
     shallow = _force(rig, "bearing_outer:pb_1:width=2mm:depth=0.1um")
     assert shallow.peak_force_n == pytest.approx(
         LOAD_ZONE_EXPONENT * force.peak_element_load_n * 1e-7 / force.deflection_m, rel=0.01
+    )
+
+
+def test_balls_share_the_load_by_the_point_contact_exponent(rig):
+    balls = _force(rig, "bearing_outer:mb:width=0.2mm:depth=0.1um")
+    rollers = _force(rig, "bearing_outer:pb_1:width=0.2mm:depth=0.1um")
+    assert (balls.exponent, rollers.exponent) == (1.5, LOAD_ZONE_EXPONENT)
+    stiffness = rig.spec.members["m1"].bearing.stiffness
+    assert balls.peak_element_load_n * 9 * load_zone_integral(1.5) == pytest.approx(
+        stiffness * balls.deflection_m
+    )
+    # a shallow defect takes n Q_max h / δ: the exponent of the contact, 3/2 for a ball
+    assert balls.peak_force_n == pytest.approx(
+        1.5 * balls.peak_element_load_n * 1e-7 / balls.deflection_m, rel=0.01
     )
 
 

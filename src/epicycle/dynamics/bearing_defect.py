@@ -15,16 +15,17 @@ al. 2015, MSSP 50–51):
 * **The load each element carries.** The bearing's static load F_r is the static
   deflection δ_r of the model's bearing (the planet relative to its pin, a shaft member on
   its support) times the bearing's stiffness. With no clearance it is shared by the
-  elements of the loaded half as Q(ψ) = Q_max cos^n ψ, n = 10/9 (line contact: rollers),
-  and F_r = Σ Q(ψ_j) cos ψ_j gives Q_max = F_r / (z J), J = (1/2π) ∫ cos^(n+1) ψ dψ over
-  ±90° = 0.245 (Stribeck's Q_max ≈ 4.08 F_r / z; Harris & Kotzalas, *Rolling Bearing
+  elements of the loaded half as Q(ψ) = Q_max cos^n ψ, n = 10/9 for rollers (line
+  contact), 3/2 for balls (point contact), and F_r = Σ Q(ψ_j) cos ψ_j gives
+  Q_max = F_r / (z J), J = (1/2π) ∫ cos^(n+1) ψ dψ over ±90° = 0.245 for rollers, 0.229
+  for balls (Stribeck's Q_max ≈ 4.08 and 4.37 F_r / z; Harris & Kotzalas, *Rolling Bearing
   Analysis*, 2007, ch. 7). The element at ψ is compressed by δ_r cos ψ; ψ is the defect's
   angle from the load direction.
 * **The force lost over the defect.** An element crossing a defect of length w (along the
   rolling direction) and depth h drops into it by s(x) = min(h, u²/(2R)), u = min(x, w − x)
   its distance from the nearer edge, R the contact's equivalent radius (d/2)(1 ± γ) (+ at
   the outer race, − at the inner): it touches both edges at the middle. Its compression
-  falls to δ_r cos ψ − s, and by the Hertzian line contact (Q ∝ δ^n) the bearing loses
+  falls to δ_r cos ψ − s, and by the Hertzian contact (Q ∝ δ^n) the bearing loses
   ΔF = Q_max [cos^n ψ − max(0, cos ψ − s/δ_r)^n] of its support while it crosses: a force
   along the load direction lasting w / v, v = π · BSF · d the speed of the rolling surfaces
   relative to each other (the same at both races). An element's defect meets the outer and
@@ -77,22 +78,24 @@ __all__ = [
 ]
 
 #: Exponent of the load–deflection relation of line contact (rollers), Harris & Kotzalas
-#: (2007): Q ∝ δ^(10/9).
+#: (2007): Q ∝ δ^(10/9); balls take 3/2 (BearingLayout.contact_exponent).
 LOAD_ZONE_EXPONENT = 10.0 / 9.0
 
 #: Points at which each strike's drop into the defect is sampled across the crossing.
 _CROSSING_POINTS = 65
 
 
-def load_zone_weight(angle_rad: NDArray[np.float64] | float) -> NDArray[np.float64]:
+def load_zone_weight(
+    angle_rad: NDArray[np.float64] | float, exponent: float = LOAD_ZONE_EXPONENT
+) -> NDArray[np.float64]:
     """Q(ψ)/Q_max of a bearing with no clearance: cos^n ψ inside ±90° of the load
-    direction, 0 outside.
+    direction, 0 outside (n = ``exponent``).
 
     >>> [round(float(w), 3) for w in load_zone_weight(np.radians([0.0, 60.0, 90.0, 180.0]))]
     [1.0, 0.463, 0.0, 0.0]
     """
     c = np.cos(np.asarray(angle_rad, dtype=float))
-    return np.where(c > 0.0, np.abs(c) ** LOAD_ZONE_EXPONENT, 0.0)
+    return np.where(c > 0.0, np.abs(c) ** exponent, 0.0)
 
 
 def load_zone_integral(exponent: float = LOAD_ZONE_EXPONENT) -> float:
@@ -121,6 +124,8 @@ class BearingForce:
         The load direction (unit vector, in the frame of the bearing's body).
     defect_hz, zone_hz
         How often it strikes, and how fast the defect turns through the load zone.
+    exponent
+        n of the elements' contact, Q ∝ δ^n (10/9 rollers, 3/2 balls).
     peak_element_load_n
         Q_max, the load of the element at the centre of the load zone (N).
     deflection_m
@@ -138,6 +143,7 @@ class BearingForce:
     direction: tuple[float, float]
     defect_hz: float
     zone_hz: float
+    exponent: float
     peak_element_load_n: float
     deflection_m: float
     crossing_s: float
@@ -158,7 +164,7 @@ class BearingForce:
         cos ψ from the load direction; ``strike`` counts the strikes (which race)."""
         if cos_psi <= 0.0:
             return np.zeros(_CROSSING_POINTS)
-        n = LOAD_ZONE_EXPONENT
+        n = self.exponent
         drop = self.drops_m[strike % len(self.drops_m)]
         left = np.maximum(0.0, cos_psi - drop / self.deflection_m)
         return self.peak_element_load_n * (cos_psi**n - left**n)
@@ -228,7 +234,8 @@ def _placed(
         delta = math.inf
         load = 0.0
     else:
-        load = stiffness_n_m * delta / (layout.rolling_elements * load_zone_integral())
+        share = load_zone_integral(layout.contact_exponent)
+        load = stiffness_n_m * delta / (layout.rolling_elements * share)
     part = {"outer": frequencies.outer_hz, "inner": frequencies.inner_hz,
             "element": frequencies.cage_hz}[fault.location]  # fmt: skip
     surface_speed = math.pi * frequencies.bsf_hz * layout.element_diameter_m
@@ -238,6 +245,7 @@ def _placed(
         _direction(*deflection),
         frequencies.defect_hz(fault.location),  # type: ignore[arg-type]
         abs(part - frequencies.load_frame_hz),
+        exponent=layout.contact_exponent,
         peak_element_load_n=load,
         deflection_m=delta,
         crossing_s=fault.width_m / surface_speed,

@@ -82,6 +82,8 @@ class BearingLayout:
         Internal geometry n, d, D, φ.
     designation
         Catalogue designation, if given.
+    elements
+        ``"rollers"`` or ``"balls"``.
     """
 
     name: str
@@ -95,11 +97,19 @@ class BearingLayout:
     pitch_diameter_m: float
     contact_angle_rad: float
     designation: str = ""
+    elements: str = "rollers"
 
     @property
     def gamma(self) -> float:
         """γ = (d/D) cos φ."""
         return self.element_diameter_m / self.pitch_diameter_m * math.cos(self.contact_angle_rad)
+
+    @property
+    def contact_exponent(self) -> float:
+        """n of the Hertzian load–deflection relation Q ∝ δ^n of one element's contacts:
+        10/9 for rollers (line contact), 3/2 for balls (point contact; Harris & Kotzalas,
+        *Rolling Bearing Analysis*, 2007, ch. 6)."""
+        return 1.5 if self.elements == "balls" else 10.0 / 9.0
 
 
 @dataclass(frozen=True)
@@ -284,4 +294,5 @@ def _place(
         pitch_diameter_m=b.pitch_diameter,
         contact_angle_rad=b.contact_angle,
         designation=b.designation,
+        elements=b.elements,
     )

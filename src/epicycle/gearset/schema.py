@@ -639,6 +639,11 @@ class RollingBearingSpec(_Model):
         description="What the other race is fixed to: 'housing' (default), a member or "
         "shaft; a planet bearing's is its carrier",
     )
+    elements: Literal["rollers", "balls"] = Field(
+        "rollers",
+        description="The rolling elements: rollers (line contact; load grows with deflection "
+        "to the 10/9) or balls (point contact; to the 3/2)",
+    )
     designation: str = Field("", description="Catalogue designation, for reports")
 
     @model_validator(mode="after")
