@@ -86,7 +86,7 @@ def motor_rig():
 @pytest.fixture(scope="module")
 def motor_spalled(motor_rig):
     # a 1 mm spall on the outer race of the motor's ball bearing: each of its 9 balls is
-    # unloaded as it crosses (at most 0.29 kN, 0.68 ms), at BPFO 89.6 Hz
+    # unloaded as it crosses (at most 0.31 kN, 0.68 ms), at BPFO 89.6 Hz
     return _record(motor_rig, "bearing_outer:mb:width=1mm")
 
 
