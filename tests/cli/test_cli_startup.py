@@ -1,12 +1,15 @@
-"""``epicycle --help`` loads only the command line itself: no pint, NumPy, SciPy or pydantic."""
+"""``epicycle --help`` loads only the command line itself: no pint, NumPy, SciPy or pydantic;
+``epicycle info`` adds pydantic and nothing else of them."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 HEAVY = ("pint", "numpy", "scipy", "pydantic", "numba", "matplotlib", "h5py")
 
 # Runs the console script's entry point as `epicycle ARGS` does, then lists what it loaded.
@@ -43,7 +46,15 @@ def test_a_commands_help_loads_no_heavy_library_but_typers_own_pydantic(command)
     assert set(loaded.split()) <= {"pydantic"}
 
 
-def test_the_probe_sees_what_a_command_loads():
-    out, loaded = _heavy_modules_loaded("info")
-    assert "li2017" in out
-    assert set(loaded.split()) == {"numpy", "pydantic"}  # info needs the gear set, not pint
+@pytest.mark.parametrize(
+    "args",
+    [[], *(["--gearset", str(path)] for path in sorted(EXAMPLES.glob("*.toml")))],
+    ids=lambda args: Path(args[-1]).name if args else "li2017",
+)
+def test_info_loads_the_schema_but_no_numerical_library(args):
+    # info validates the description (pydantic) and solves its kinematics exactly in
+    # rational arithmetic: no NumPy, and the examples' units need no pint. (That pydantic
+    # is seen shows the probe sees what a command loads.)
+    out, loaded = _heavy_modules_loaded("info", *args)
+    assert "Mesh, assembly-phase and hunting-tooth frequencies" in out
+    assert loaded == "pydantic"

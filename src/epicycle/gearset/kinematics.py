@@ -4,7 +4,9 @@ Relative to the carrier c of its stage, every mesh a–b obeys the Willis relati
 z_a ω'_a = −σ z_b ω'_b with ω' = ω − ω_c and σ = +1 for an external mesh, −1 for an
 internal one. With the fixed member at rest and the input member at its speed, the
 speeds of all central members and planet groups follow from one linear system,
-solved here for any arrangement (not for one layout).
+solved here for any arrangement (not for one layout). Its coefficients are tooth counts,
+so it is solved exactly, in rational arithmetic: a held member turns at exactly 0, a set
+left free or locked is told by its exact rank and consistency, never by a tolerance.
 
 Torques follow from equilibrium of each stage: for a stage with Willis ratio
 i₀ = ω'_sun / ω'_ring the external torques on sun, ring and carrier are
@@ -38,8 +40,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-
-import numpy as np
+from fractions import Fraction
 
 from epicycle.gearset.bearings import HOUSING, BearingFrequencies, bearing_frequencies
 from epicycle.gearset.errors import GearSetError, Problem
@@ -215,18 +216,72 @@ class Kinematics:
         return self.stages[stage].mesh_frequency_hz
 
 
-def _stage_ratio(stage) -> float:
-    """Willis ratio ω'_sun/ω'_ring from the tooth counts along the sun-to-ring chain."""
-    ratio = 1.0
+def _stage_ratio(stage) -> Fraction:
+    """Willis ratio ω'_sun/ω'_ring, exactly, from the tooth counts along the sun-to-ring
+    chain."""
+    ratio = Fraction(1)
     for mesh in stage.meshes:
         # Walk from the sun outwards: ω'_next / ω'_prev = −σ z_prev / z_next, σ = ±1.
         z_a, z_b = mesh.teeth
         if mesh.kind == "ring_planet":
-            prev, nxt, sigma = z_b, z_a, -1.0
+            prev, nxt, sigma = z_b, z_a, -1
         else:
-            prev, nxt, sigma = z_a, z_b, 1.0
-        ratio *= -sigma * prev / nxt
-    return 1.0 / ratio
+            prev, nxt, sigma = z_a, z_b, 1
+        ratio *= Fraction(-sigma * prev, nxt)
+    return 1 / ratio
+
+
+def _row_reduce(
+    rows: list[list[Fraction]], rhs: list[Fraction]
+) -> tuple[list[list[Fraction]], list[Fraction], bool]:
+    """Gauss–Jordan elimination of ``rows · x = rhs`` in exact arithmetic.
+
+    Returns the nonzero rows of the reduced row echelon form (as many as the rank), their
+    right-hand sides, and whether the equations are consistent (no row reduced to
+    0 = nonzero).
+    """
+    table = [[*row, b] for row, b in zip(rows, rhs, strict=True)]
+    n = len(table[0]) - 1
+    rank = 0
+    for col in range(n):
+        pivot = next((i for i in range(rank, len(table)) if table[i][col] != 0), None)
+        if pivot is None:
+            continue
+        table[rank], table[pivot] = table[pivot], table[rank]
+        lead = table[rank][col]
+        table[rank] = [v / lead for v in table[rank]]
+        for i, row in enumerate(table):
+            if i != rank and row[col] != 0:
+                factor = row[col]
+                table[i] = [a - factor * b for a, b in zip(row, table[rank], strict=True)]
+        rank += 1
+    consistent = all(row[-1] == 0 for row in table[rank:])
+    return [row[:-1] for row in table[:rank]], [row[-1] for row in table[:rank]], consistent
+
+
+def _solve_exactly(
+    rows: list[list[Fraction]], rhs: list[Fraction]
+) -> tuple[int, list[Fraction] | None]:
+    """The rank of ``rows`` and the least-norm solution x of ``rows · x = rhs``, exactly;
+    ``None`` for x if the equations contradict each other.
+
+    Examples
+    --------
+    >>> _solve_exactly([[Fraction(1), Fraction(1)]], [Fraction(2)])
+    (1, [Fraction(1, 1), Fraction(1, 1)])
+    >>> _solve_exactly([[Fraction(1)], [Fraction(2)]], [Fraction(1), Fraction(1)])
+    (1, None)
+    """
+    reduced, values, consistent = _row_reduce(rows, rhs)
+    if not consistent:
+        return len(reduced), None
+    # x = Rᵀ y with (R Rᵀ) y = d: the solution in the row space of R, the least-norm one
+    # (the unique one when the rank is the number of unknowns).
+    gram = [[sum(a * b for a, b in zip(r, s, strict=True)) for s in reduced] for r in reduced]
+    _, y, _ = _row_reduce(gram, values)
+    n = len(rows[0])
+    return len(reduced), [sum((r[j] * yi for r, yi in zip(reduced, y, strict=True)), Fraction(0))
+                          for j in range(n)]  # fmt: skip
 
 
 def solve_kinematics(gearset) -> Kinematics:
@@ -248,46 +303,51 @@ def solve_kinematics(gearset) -> Kinematics:
     input_member = gearset.member_of(op.input_members[0])
     output_member = gearset.member_of(op.output)
 
-    rows: list[np.ndarray] = []
-    rhs: list[float] = []
+    # Solved for a unit input speed, scaled at the end: the solution is a ratio of integers.
+    rows: list[list[Fraction]] = []
+    rhs: list[Fraction] = []
+    zero, one = Fraction(0), Fraction(1)
+
+    def new_row() -> list[Fraction]:
+        return [zero] * n
+
     for stage in gearset.stages.values():
         c = index[stage.carrier]
         for mesh in stage.meshes:
-            sigma = -1.0 if mesh.internal else 1.0
-            row = np.zeros(n)
+            sigma = -1 if mesh.internal else 1
+            row = new_row()
             ia, ib = index[mesh.member_a], index[mesh.member_b]
             z_a, z_b = mesh.teeth
             row[ia] += z_a
             row[ib] += sigma * z_b
             row[c] -= z_a + sigma * z_b
             rows.append(row)
-            rhs.append(0.0)
+            rhs.append(zero)
     for pstage in gearset.parallel_stages.values():
         for pmesh in pstage.meshes:
-            row = np.zeros(n)
+            row = new_row()
             row[index[pmesh.gear_a]] += pmesh.teeth_a
             row[index[pmesh.gear_b]] += pmesh.teeth_b
             rows.append(row)
-            rhs.append(0.0)
+            rhs.append(zero)
     for shaft in gearset.shafts.values():
         for member in shaft.members[1:]:
-            row = np.zeros(n)
-            row[index[member]] = 1.0
-            row[index[shaft.members[0]]] = -1.0
+            row = new_row()
+            row[index[member]] = one
+            row[index[shaft.members[0]]] = -one
             rows.append(row)
-            rhs.append(0.0)
+            rhs.append(zero)
     for name in fixed_members:
-        row = np.zeros(n)
-        row[index[name]] = 1.0
+        row = new_row()
+        row[index[name]] = one
         rows.append(row)
-        rhs.append(0.0)
-    row = np.zeros(n)
-    row[index[input_member]] = 1.0
+        rhs.append(zero)
+    row = new_row()
+    row[index[input_member]] = one
     rows.append(row)
-    rhs.append(op.input_speed)
+    rhs.append(one)
 
-    matrix = np.array(rows)
-    rank = np.linalg.matrix_rank(matrix)
+    rank, ratios = _solve_exactly(rows, rhs)
     if rank < n:
         free = n - rank
         raise GearSetError(
@@ -301,8 +361,7 @@ def solve_kinematics(gearset) -> Kinematics:
             ],
             gearset.source,
         )
-    speeds, *_ = np.linalg.lstsq(matrix, np.array(rhs), rcond=None)
-    if not np.allclose(matrix @ speeds, rhs, atol=1e-9 * abs(op.input_speed)):
+    if ratios is None:
         raise GearSetError(
             [
                 Problem(
@@ -313,17 +372,10 @@ def solve_kinematics(gearset) -> Kinematics:
             ],
             gearset.source,
         )
-    # The constrained speeds are set exactly and round-off of the solve is snapped away,
-    # so that a held member reads exactly 0.
-    tiny = 1e-12 * abs(op.input_speed)
-    speed = {name: float(speeds[index[name]]) for name in unknowns}
-    speed = {name: 0.0 if abs(v) < tiny else v for name, v in speed.items()}
-    for shaft in gearset.shafts.values():
-        if input_member in shaft.members or set(fixed_members) & set(shaft.members):
-            value = op.input_speed if input_member in shaft.members else 0.0
-            speed.update({m: value for m in shaft.members})
-    speed.update({name: 0.0 for name in fixed_members})
-    speed[input_member] = op.input_speed
+    # Each speed is the exact one rounded once: a held member reads exactly 0, the
+    # input member exactly its speed.
+    input_speed = Fraction(op.input_speed)
+    speed = {name: float(ratios[index[name]] * input_speed) for name in unknowns}
     carrier_of: dict[str, str] = {}
     for stage in gearset.stages.values():
         for name in (stage.sun, stage.ring, *(g.name for g in stage.planet_groups)):
@@ -357,7 +409,7 @@ def solve_kinematics(gearset) -> Kinematics:
         f_mesh = stage.sun_teeth * abs(rel_sun) / _TWO_PI
         stages[sid] = StageKinematics(
             mesh_frequency_hz=f_mesh,
-            willis_ratio=_stage_ratio(stage),
+            willis_ratio=float(_stage_ratio(stage)),
             sun_torque_nm=sun_torques[sid],
             relative_power_w=sun_torques[sid] * rel_sun,
             sun_drives_in_carrier_frame=sun_drives[sid] * rel_sun > 0,
@@ -453,37 +505,39 @@ def _solve_torques(
     op = gearset.spec.operating
     stage_ids = [*gearset.stages, *gearset.parallel_stages]
     k = len(stage_ids)
-    # Each stage contributes (T, −i₀T, (i₀−1)T) to its sun, ring and carrier.
-    contrib: dict[str, np.ndarray] = {name: np.zeros(k) for name in gearset.spec.members}
+    # Each stage contributes (T, −i₀T, (i₀−1)T) to its sun, ring and carrier; with i₀ a
+    # ratio of tooth counts the balance is solved exactly, as the speeds are.
+    contrib = {name: [Fraction(0)] * k for name in gearset.spec.members}
     for j, sid in enumerate(stage_ids):
         if sid in gearset.parallel_stages:
             train = gearset.parallel_stages[sid].gears
             names = list(train)
             n_meshes = len(names) - 1
-            contrib[names[0]][j] += 1.0
-            contrib[names[-1]][j] += -((-1.0) ** n_meshes) * train[names[-1]] / train[names[0]]
+            contrib[names[0]][j] += 1
+            contrib[names[-1]][j] += Fraction(-((-1) ** n_meshes) * train[names[-1]],
+                                              train[names[0]])  # fmt: skip
             continue
         stage = gearset.stages[sid]
         i0 = _stage_ratio(stage)
-        contrib[stage.sun][j] += 1.0
+        contrib[stage.sun][j] += 1
         contrib[stage.ring][j] += -i0
-        contrib[stage.carrier][j] += i0 - 1.0
+        contrib[stage.carrier][j] += i0 - 1
     # The members of one shaft balance together: one body per shaft, one per other member.
     body_of = gearset.body_of
-    body_contrib: dict[str, np.ndarray] = {}
+    body_contrib: dict[str, list[Fraction]] = {}
     for name in gearset.spec.members:
         body = body_of(name)
-        body_contrib[body] = body_contrib.get(body, np.zeros(k)) + contrib[name]
+        summed = body_contrib.get(body, [Fraction(0)] * k)
+        body_contrib[body] = [a + b for a, b in zip(summed, contrib[name], strict=True)]
     held = {body_of(n) for n in (*op.fixed_members, *op.input_members, op.output)}
     rows = [c for body, c in body_contrib.items() if body not in held]
-    rhs = [0.0] * len(rows)
+    rhs = [Fraction(0)] * len(rows)
     # Solved for a unit load opposing the output's rotation, then scaled: even at zero
     # load the unit solution tells which way torque flows (which tooth flanks carry it).
     rows.append(body_contrib[body_of(op.output)])
-    rhs.append(-math.copysign(1.0, omega_out))
-    matrix = np.array(rows)
-    per_unit, *_ = np.linalg.lstsq(matrix, np.array(rhs), rcond=None)
-    if not np.allclose(matrix @ per_unit, rhs, atol=1e-9):
+    rhs.append(Fraction(-1 if omega_out > 0 else 1))
+    _, per_unit = _solve_exactly(rows, rhs)
+    if per_unit is None:
         raise GearSetError(
             [
                 Problem(
@@ -499,7 +553,7 @@ def _solve_torques(
     # a member on a shaft reports the torque it passes to its stage; one alone, the external
     # torque on it (0 unless it is held). "+ 0.0" turns the -0.0 of no load into 0.0.
     torques = {
-        name: float(contrib[name] @ per_unit) * load + 0.0
+        name: float(sum(a * b for a, b in zip(contrib[name], per_unit, strict=True))) * load + 0.0
         if body_of(name) in held or name in on_shaft
         else 0.0
         for name in gearset.spec.members

@@ -193,7 +193,11 @@ def _check_name(value: str, what: str) -> str:
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    # defer_build: a model's validator is built when it is first used, not when the class
+    # is defined. Only GearSetSpec validates (its validator holds every nested model), so
+    # loading a description builds one validator, not one per model of the description
+    # (23 of them: 75 ms of `epicycle info`'s start-up).
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
 
 
 class GearDefaults(_Model):
