@@ -3,15 +3,16 @@ errors, and the checks of output paths.
 
 The command modules import only Typer, Rich and the standard library at module level
 and the rest of epicycle inside each command, so ``epicycle --help`` loads neither
-pint, NumPy, SciPy nor pydantic (tests/cli/test_cli_startup.py).
+pint, NumPy, SciPy nor pydantic (tests/cli/test_cli_startup.py). They are written without
+``from __future__ import annotations``: Typer reads the annotations of every command on
+every run, and annotations kept as strings would be compiled and evaluated each time
+(12 ms of each start-up); names imported for type checking only are quoted.
 
 Everything printed goes through :func:`console`, which prints text as written: a file
 name, key, column or value a user wrote is never read as Rich markup or emoji codes
 (``"Time [s]"``, ``"[/x]"`` and ``":100:"`` print as they are). Styles are given as
 :class:`rich.text.Text` styles, never as markup.
 """
-
-from __future__ import annotations
 
 import math
 import os
@@ -97,7 +98,7 @@ def console(*, stderr: bool = False) -> Console:
     return Console(stderr=stderr, markup=False, emoji=False, highlight=False)
 
 
-def progress_bar() -> Progress:
+def progress_bar() -> "Progress":
     """Rich's default progress bar, its task descriptions (which may name gears and
     files) printed as written."""
     from rich.progress import (
@@ -184,9 +185,9 @@ def resolve_gearset(
     speed: float | None = None,
     load: float | None = None,
     *,
-    needs: Capability | None = None,
+    needs: "Capability | None" = None,
     command: str = "",
-) -> GearSet:
+) -> "GearSet":
     """The gear set named on the command line (default: the default preset), at the
     operating point asked for; refused, with every field it lacks, if its description
     does not give what ``needs`` needs (:mod:`epicycle.gearset.requirements`) for
@@ -220,7 +221,7 @@ def check_operating(speed: float | None, load: float | None = None) -> None:
         raise fail(f"--load must be a torque of 0 N·m or more, got {load}")
 
 
-def at_operating(gs: GearSet, speed: float | None, load: float | None = None) -> GearSet:
+def at_operating(gs: "GearSet", speed: float | None, load: float | None = None) -> "GearSet":
     """``gs`` at the input speed (r/min) and load (N·m) given, each if not ``None``."""
     from epicycle.gearset import GearSetError
 
@@ -233,7 +234,7 @@ def at_operating(gs: GearSet, speed: float | None, load: float | None = None) ->
         raise fail(str(exc)) from None
 
 
-def parse_faults(gs: GearSet, specs: list[str] | None):
+def parse_faults(gs: "GearSet", specs: list[str] | None):
     from epicycle.gearset.faults import FaultSpecError, parse_fault
 
     try:

@@ -1,7 +1,5 @@
 """``epicycle diagnose`` and ``epicycle demo``: the diagnosis of records."""
 
-from __future__ import annotations
-
 import json
 import math
 from pathlib import Path
@@ -33,7 +31,7 @@ if TYPE_CHECKING:
 _MARKS = {True: Text("✔", style="green"), False: Text("✘", style="red"), None: Text("–")}
 
 
-def _diagnosis_tables(result, provenance: Provenance) -> list[Table]:
+def _diagnosis_tables(result, provenance: "Provenance") -> list[Table]:
     verdict = result.summary.upper()
     head = Table(title=f"{result.gearset_name} at {result.speed_rpm:g} r/min", show_header=False)
     head.add_row("verdict", Text(verdict, style="bold"))

@@ -1,7 +1,5 @@
 """``epicycle info``, ``presets``, ``export-preset`` and ``faults``: the gear set itself."""
 
-from __future__ import annotations
-
 import json
 import math
 from pathlib import Path
@@ -344,7 +342,7 @@ def faults(
     out.print(f"examples: {'   '.join(_examples(gs))}")
 
 
-def _examples(gs: GearSet) -> list[str]:
+def _examples(gs: "GearSet") -> list[str]:
     """Each fault kind's example moved onto a gear of ``gs`` that plays the same part (a
     planet stays on a planet, a sun on a sun; li2017's examples are li2017's own), with a
     pitting band's radius scaled to the new gear's pitch radius, and kept only if it places."""

@@ -1,7 +1,5 @@
 """``epicycle schema``: the JSON Schema (or the Markdown reference) of a gear-set description."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated
 

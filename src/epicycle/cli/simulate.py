@@ -1,7 +1,5 @@
 """``epicycle simulate`` and ``epicycle modes``: the dynamic model."""
 
-from __future__ import annotations
-
 import contextlib
 import math
 import signal
@@ -238,7 +236,7 @@ class _WrittenChannel:
     faults: tuple
 
     @classmethod
-    def read(cls, path: Path, name: str, gearset, faults) -> _WrittenChannel:
+    def read(cls, path: Path, name: str, gearset, faults) -> "_WrittenChannel":
         from epicycle.io.hdf5_layout import channel_key
         from epicycle.io.records import read_signal
 

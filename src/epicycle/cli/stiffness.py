@@ -1,7 +1,5 @@
 """``epicycle stiffness``: the time-varying mesh stiffness."""
 
-from __future__ import annotations
-
 import math
 from pathlib import Path
 from typing import Annotated

@@ -1,7 +1,5 @@
 """``epicycle sweep``: simulated datasets, every fault at every operating point."""
 
-from __future__ import annotations
-
 import math
 from pathlib import Path
 from typing import Annotated

@@ -57,6 +57,9 @@ __all__ = [
 
 _TWO_PI = 2.0 * math.pi
 
+#: An exact number: the systems of speeds and torques hold tooth counts and their ratios.
+_Exact = int | Fraction
+
 
 @dataclass(frozen=True)
 class MemberMotion:
@@ -232,56 +235,64 @@ def _stage_ratio(stage) -> Fraction:
 
 
 def _row_reduce(
-    rows: list[list[Fraction]], rhs: list[Fraction]
-) -> tuple[list[list[Fraction]], list[Fraction], bool]:
+    rows: list[list[_Exact]], rhs: list[_Exact]
+) -> tuple[list[list[_Exact]], list[_Exact], bool]:
     """Gauss–Jordan elimination of ``rows · x = rhs`` in exact arithmetic.
 
     Returns the nonzero rows of the reduced row echelon form (as many as the rank), their
     right-hand sides, and whether the equations are consistent (no row reduced to
-    0 = nonzero).
+    0 = nonzero). Entries may be ints or fractions; a row of a gear set holds two or three
+    nonzero ones, and only those are worked on.
     """
     table = [[*row, b] for row, b in zip(rows, rhs, strict=True)]
     n = len(table[0]) - 1
     rank = 0
     for col in range(n):
-        pivot = next((i for i in range(rank, len(table)) if table[i][col] != 0), None)
+        pivot = next((i for i in range(rank, len(table)) if table[i][col]), None)
         if pivot is None:
             continue
         table[rank], table[pivot] = table[pivot], table[rank]
-        lead = table[rank][col]
-        table[rank] = [v / lead for v in table[rank]]
+        lead_row = table[rank]
+        lead = Fraction(lead_row[col])
+        nonzero = [j for j, v in enumerate(lead_row) if v]
+        for j in nonzero:
+            lead_row[j] /= lead
         for i, row in enumerate(table):
-            if i != rank and row[col] != 0:
+            if i != rank and row[col]:
                 factor = row[col]
-                table[i] = [a - factor * b for a, b in zip(row, table[rank], strict=True)]
+                for j in nonzero:
+                    row[j] -= factor * lead_row[j]
         rank += 1
-    consistent = all(row[-1] == 0 for row in table[rank:])
+    consistent = not any(row[-1] for row in table[rank:])
     return [row[:-1] for row in table[:rank]], [row[-1] for row in table[:rank]], consistent
 
 
 def _solve_exactly(
-    rows: list[list[Fraction]], rhs: list[Fraction]
+    rows: list[list[_Exact]], rhs: list[_Exact]
 ) -> tuple[int, list[Fraction] | None]:
     """The rank of ``rows`` and the least-norm solution x of ``rows · x = rhs``, exactly;
     ``None`` for x if the equations contradict each other.
 
     Examples
     --------
-    >>> _solve_exactly([[Fraction(1), Fraction(1)]], [Fraction(2)])
+    >>> _solve_exactly([[1, 1]], [2])
     (1, [Fraction(1, 1), Fraction(1, 1)])
-    >>> _solve_exactly([[Fraction(1)], [Fraction(2)]], [Fraction(1), Fraction(1)])
+    >>> _solve_exactly([[1], [2]], [1, 1])
     (1, None)
+    >>> _solve_exactly([[2, 0], [1, 3], [0, 3]], [2, 4, 3])
+    (2, [Fraction(1, 1), Fraction(1, 1)])
     """
     reduced, values, consistent = _row_reduce(rows, rhs)
+    rank, n = len(reduced), len(rows[0])
     if not consistent:
-        return len(reduced), None
-    # x = Rᵀ y with (R Rᵀ) y = d: the solution in the row space of R, the least-norm one
-    # (the unique one when the rank is the number of unknowns).
+        return rank, None
+    if rank == n:  # the reduced rows are the identity: the one solution
+        return rank, [Fraction(v) for v in values]
+    # x = Rᵀ y with (R Rᵀ) y = d: the solution in the row space of R, the least-norm one.
     gram = [[sum(a * b for a, b in zip(r, s, strict=True)) for s in reduced] for r in reduced]
     _, y, _ = _row_reduce(gram, values)
-    n = len(rows[0])
-    return len(reduced), [sum((r[j] * yi for r, yi in zip(reduced, y, strict=True)), Fraction(0))
-                          for j in range(n)]  # fmt: skip
+    return rank, [sum((r[j] * yi for r, yi in zip(reduced, y, strict=True)), Fraction(0))
+                  for j in range(n)]  # fmt: skip
 
 
 def solve_kinematics(gearset) -> Kinematics:
@@ -304,11 +315,11 @@ def solve_kinematics(gearset) -> Kinematics:
     output_member = gearset.member_of(op.output)
 
     # Solved for a unit input speed, scaled at the end: the solution is a ratio of integers.
-    rows: list[list[Fraction]] = []
-    rhs: list[Fraction] = []
-    zero, one = Fraction(0), Fraction(1)
+    rows: list[list[_Exact]] = []
+    rhs: list[_Exact] = []
+    zero, one = 0, 1
 
-    def new_row() -> list[Fraction]:
+    def new_row() -> list[_Exact]:
         return [zero] * n
 
     for stage in gearset.stages.values():
@@ -507,7 +518,7 @@ def _solve_torques(
     k = len(stage_ids)
     # Each stage contributes (T, −i₀T, (i₀−1)T) to its sun, ring and carrier; with i₀ a
     # ratio of tooth counts the balance is solved exactly, as the speeds are.
-    contrib = {name: [Fraction(0)] * k for name in gearset.spec.members}
+    contrib = {name: [0] * k for name in gearset.spec.members}
     for j, sid in enumerate(stage_ids):
         if sid in gearset.parallel_stages:
             train = gearset.parallel_stages[sid].gears
@@ -524,18 +535,18 @@ def _solve_torques(
         contrib[stage.carrier][j] += i0 - 1
     # The members of one shaft balance together: one body per shaft, one per other member.
     body_of = gearset.body_of
-    body_contrib: dict[str, list[Fraction]] = {}
+    body_contrib: dict[str, list[_Exact]] = {}
     for name in gearset.spec.members:
         body = body_of(name)
-        summed = body_contrib.get(body, [Fraction(0)] * k)
+        summed = body_contrib.get(body, [0] * k)
         body_contrib[body] = [a + b for a, b in zip(summed, contrib[name], strict=True)]
     held = {body_of(n) for n in (*op.fixed_members, *op.input_members, op.output)}
     rows = [c for body, c in body_contrib.items() if body not in held]
-    rhs = [Fraction(0)] * len(rows)
+    rhs = [0] * len(rows)
     # Solved for a unit load opposing the output's rotation, then scaled: even at zero
     # load the unit solution tells which way torque flows (which tooth flanks carry it).
     rows.append(body_contrib[body_of(op.output)])
-    rhs.append(Fraction(-1 if omega_out > 0 else 1))
+    rhs.append(-1 if omega_out > 0 else 1)
     _, per_unit = _solve_exactly(rows, rhs)
     if per_unit is None:
         raise GearSetError(

@@ -41,11 +41,9 @@ replaced by a guess: what needs it is unavailable, and the command that needs it
 every such field (:meth:`epicycle.gearset.GearSet.require`).
 """
 
-from __future__ import annotations
-
 import math
 import re
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Self
 
 from pydantic import (
     BaseModel,
@@ -369,7 +367,7 @@ class PlanetGroupSpec(_Body, Toothing):
     name: str = Field(description="Group name; its planets are named <name>_1, <name>_2, …")
 
     @model_validator(mode="after")
-    def _name_ok(self) -> PlanetGroupSpec:
+    def _name_ok(self) -> Self:
         _check_name(self.name, "planet group")
         return self
 
@@ -410,7 +408,7 @@ class MeshStiffnessTable(_Model):
     )
 
     @model_validator(mode="after")
-    def _points_ok(self) -> MeshStiffnessTable:
+    def _points_ok(self) -> Self:
         if self.phase is None or self.stiffness is None:
             raise PydanticCustomError(
                 "stiffness_table", "give the table's file, or its phase and stiffness lists"
@@ -500,7 +498,7 @@ class _Stage(_Model):
     )
 
     @model_validator(mode="after")
-    def _angles_match_count(self) -> _Stage:
+    def _angles_match_count(self) -> Self:
         if self.planet_angles is not None and len(self.planet_angles) != self.planet_count:
             raise PydanticCustomError(
                 "planet_angles",
@@ -591,7 +589,7 @@ class ShaftSpec(_Model):
     )
 
     @model_validator(mode="after")
-    def _one_value_per_section(self) -> ShaftSpec:
+    def _one_value_per_section(self) -> Self:
         sections = len(self.members) - 1
         for field in ("torsional_stiffness", "torsional_damping"):
             values = getattr(self, field)
@@ -646,7 +644,7 @@ class RollingBearingSpec(_Model):
     designation: str = Field("", description="Catalogue designation, for reports")
 
     @model_validator(mode="after")
-    def _elements_fit(self) -> RollingBearingSpec:
+    def _elements_fit(self) -> Self:
         if self.element_diameter >= self.pitch_diameter:
             raise PydanticCustomError(
                 "bearing_geometry",
@@ -673,8 +671,10 @@ class OperatingCondition(_Model):
     is left out.
     """
 
+    # a lambda, not `list`: pydantic inspects the factory's signature, and a builtin's is
+    # parsed from its text by `inspect` (a tokenizer regex compiled: 4 ms of each start-up)
     fixed: str | list[str] = Field(
-        default_factory=list,
+        default_factory=lambda: [],
         description="The member held at rest (one if there is a planetary stage; none in a "
         "gearbox of fixed-axis stages only, whose housing holds the axes)",
     )
@@ -759,7 +759,7 @@ class GearSetSpec(_Model):
         return _fill_gear_defaults(data)
 
     @model_validator(mode="after")
-    def _names_ok(self) -> GearSetSpec:
+    def _names_ok(self) -> Self:
         for name in self.members:
             _check_name(name, "member")
         for name in self.shafts:
