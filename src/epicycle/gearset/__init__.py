@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 import lazy_loader as _lazy
 
 # Each name loads its module on first use, so a light one (the command line's option
-# declarations need DEFAULT_PRESET) does not bring pydantic and NumPy with it.
+# declarations need DEFAULT_PRESET) does not bring pydantic with it.
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submod_attrs={
