@@ -25,7 +25,16 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["Candidate", "candidates", "healthy_envelope_lines_hz", "shaft_order_lines_hz"]
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "Candidate",
+    "candidates",
+    "harmonic_gaps_hz",
+    "healthy_envelope_lines_hz",
+    "shaft_order_lines_hz",
+]
 
 CandidateKind = Literal["sun", "ring", "planet", "gear", "bearing"]
 _DEFECTS = ("outer", "inner", "element")
@@ -253,7 +262,9 @@ def healthy_envelope_lines_hz(gearset, up_to_hz: float, *, harmonics: int = 10) 
     return sorted(f for f in lines if 0.0 < f <= up_to_hz)
 
 
-def shaft_order_lines_hz(gearset, up_to_hz: float, *, orders: int = 3) -> list[float]:
+def shaft_order_lines_hz(
+    gearset, up_to_hz: float, *, orders: int = 3, besides: str | None = None
+) -> list[float]:
     """The first ``orders`` harmonics of every rotating member's speed, up to ``up_to_hz``.
 
     Measured envelopes often carry the low shaft orders (unbalance, misalignment, runout:
@@ -261,11 +272,36 @@ def shaft_order_lines_hz(gearset, up_to_hz: float, *, orders: int = 3) -> list[f
     listed apart from :func:`healthy_envelope_lines_hz` because a fault harmonic is taken
     for one only when the two coincide within the speed uncertainty, not within the
     frequency resolution: li2017's p1 fault frequency, 8 Hz, is 0.8 % from the ring's speed,
-    7.93 Hz, and must stay a fault frequency.
+    7.93 Hz, and must stay a fault frequency. ``besides`` names a body (shaft or member)
+    whose orders are left out: those of the shaft a gear is on are its own fault lines.
     """
     lines: set[float] = set()
-    for member in gearset.kinematics.members.values():
+    own = () if besides is None else gearset.shaft_members(besides)
+    for name, member in gearset.kinematics.members.items():
+        if name in own:
+            continue
         speed = abs(member.speed_hz)
         if speed > 0:
             lines.update(k * speed for k in range(1, orders + 1) if k * speed <= up_to_hz)
     return sorted(lines)
+
+
+def harmonic_gaps_hz(fault_hz: float, neighbours_hz: NDArray, harmonics: int) -> NDArray:
+    """How far each harmonic k·``fault_hz`` (k = 1…``harmonics``) lies from the nearest of
+    ``neighbours_hz`` (Hz; infinite with none), e.g. the lines of
+    :func:`healthy_envelope_lines_hz`. The gap is kinematic: a speed other than the one
+    stated moves every line by the same factor, so a record of length T shows the two
+    lines apart when the gap spans a few bins of 1/T, however close they are.
+
+    >>> harmonic_gaps_hz(10.0, np.array([10.5, 29.0]), 3).round(2).tolist()
+    [0.5, 9.0, 1.0]
+    """
+    lines = fault_hz * np.arange(1, harmonics + 1)
+    neighbours = np.sort(np.asarray(neighbours_hz, dtype=float))
+    if neighbours.size == 0:
+        return np.full(harmonics, np.inf)
+    # the nearest neighbour of each line is one of the two it falls between
+    at = np.searchsorted(neighbours, lines)
+    below = np.abs(lines - neighbours[np.clip(at - 1, 0, neighbours.size - 1)])
+    above = np.abs(neighbours[np.clip(at, 0, neighbours.size - 1)] - lines)
+    return np.minimum(below, above)

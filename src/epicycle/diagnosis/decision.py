@@ -75,6 +75,9 @@ INTERVAL_MATCH_SIGMAS = 3.0
 # What a planet's fault frequency alone says about which gear it is, when no other gear
 # shares it (the comb names the frequency, the impulse pairs only confirm).
 FREQUENCY_ONLY_SCORE = 0.7
+# What the sidebands say about which of the gears sharing a shaft rate (in different
+# stages) is damaged, when one stage's sidebands stand clearly above the others'.
+SIDEBAND_MEMBER_SCORE = 0.8
 
 
 def _damage_score(comb: HarmonicComb) -> float:
@@ -413,6 +416,40 @@ def _unmeasurable(planets: list[Candidate]) -> str:
     )
 
 
+def _member_by_sidebands(
+    features: Features, group: list[Candidate], findings: list[Finding]
+) -> str | None:
+    """The gear of a group of fixed-axis gears in different stages (two gears of one shaft
+    share its rate) whose stage's mesh the fault frequency modulates clearly more: its
+    sidebands ``SIDEBAND_PRESENT_DB`` over the floor and ``SIDEBAND_MARGIN_DB`` above
+    every other stage of the group. None when no stage stands out so (or two gears share a
+    stage)."""
+    stage_of = {c.stages[0]: c.member for c in group if c.kind == "gear" and len(c.stages) == 1}
+    if len(stage_of) != len(group) or len(stage_of) < 2:
+        return None
+    member = group[0].member  # one fault frequency, one set of sidebands
+    level = {sid: features.sidebands[sid, member].total_energy_over_floor_db
+             for sid in stage_of if (sid, member) in features.sidebands}  # fmt: skip
+    if len(level) < len(stage_of):
+        return None
+    best = max(level, key=level.__getitem__)
+    rest = max(v for sid, v in level.items() if sid != best)
+    if level[best] < SIDEBAND_PRESENT_DB or level[best] < rest + SIDEBAND_MARGIN_DB:
+        return None
+    findings.append(
+        Finding(
+            "member",
+            f"{', '.join(c.member for c in group)} share the fault frequency; its sidebands "
+            f"stand {level[best]:.1f} dB over the floor around stage {best}'s mesh harmonics "
+            f"and {rest:.1f} dB at most around the other's: {stage_of[best]}, the gear of "
+            f"stage {best}",
+            supports=True,
+            score=SIDEBAND_MEMBER_SCORE,
+        )
+    )
+    return stage_of[best]
+
+
 def _member(
     features: Features, group: list[Candidate], findings: list[Finding]
 ) -> tuple[str | None, float]:
@@ -435,6 +472,9 @@ def _member(
     if len(group) == 1 and not planets:
         return group[0].member, 1.0
     if not planets:
+        by_stage = _member_by_sidebands(features, group, findings)
+        if by_stage is not None:
+            return by_stage, SIDEBAND_MEMBER_SCORE
         findings.append(
             Finding(
                 "member",

@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from epicycle.diagnosis.candidates import (
     Candidate,
     candidates,
+    harmonic_gaps_hz,
     healthy_envelope_lines_hz,
     shaft_order_lines_hz,
 )
@@ -71,6 +72,12 @@ BAND_OVERLAP = 0.5
 CARRIER_SIDEBAND_ORDERS = 2
 # Bins a harmonic's search range spans (±1.5 bins) for the false-peak chance in noise.
 SEARCH_BINS = 3
+# A fault harmonic is ambiguous when a line the healthy set makes lies within this many
+# frequency bins of it (the harmonic's narrowest search, ±1.5 bins, and the bin the line
+# may sit off its nominal frequency); a farther line only narrows the search, which stops
+# LOBE_BINS (a Hann window's main lobe) short of it.
+AMBIGUITY_BINS = 2.5
+LOBE_BINS = 2.0
 # The linear predictor's memory (Sawalhi, Randall & Endo 2007): 10 ms, short against the
 # damaged-tooth intervals, long enough to resolve mesh lines 100 Hz apart.
 PREDICTOR_MEMORY_S = 0.01
@@ -357,6 +364,34 @@ def _carrier_sidebands(
     return np.unique(np.asarray(out))
 
 
+def comb_search_hz(
+    fault_hz: float, healthy_hz: NDArray, resolution_hz: float
+) -> tuple[NDArray, NDArray]:
+    """The half-width of each harmonic's peak search (Hz), and whether it falls on a line
+    the healthy set makes by itself (``healthy_hz``).
+
+    The search spans the speed uncertainty (``SPEED_TOLERANCE``), at least 1.5 bins, but
+    stops ``LOBE_BINS`` short of the nearest healthy-set line; a harmonic with such a line
+    within ``AMBIGUITY_BINS`` is ambiguous. The gap is the kinematics' (every line moves
+    with the speed), so a long enough record separates lines however close: a narrowed
+    search takes the stated speed as right to within the gap (docs/diagnosis.md).
+
+    A 10 Hz comb in a 20 s record (bins of 0.05 Hz) beside healthy lines at 10.1 Hz (on
+    the first harmonic) and 40.2 Hz (which narrows the fourth's search to 0.1 Hz):
+
+    >>> width, ambiguous = comb_search_hz(10.0, np.array([10.1, 29.0, 40.2]), 0.05)
+    >>> width.round(3).tolist()
+    [0.075, 0.08, 0.12, 0.1, 0.2]
+    >>> ambiguous.tolist()
+    [True, False, False, False, False]
+    """
+    harmonics = fault_hz * np.arange(1, COMB_HARMONICS + 1)
+    gaps = harmonic_gaps_hz(fault_hz, healthy_hz, COMB_HARMONICS)
+    widest = np.maximum(1.5 * resolution_hz, SPEED_TOLERANCE * harmonics)
+    width = np.clip(gaps - LOBE_BINS * resolution_hz, 1.5 * resolution_hz, widest)
+    return width, gaps < AMBIGUITY_BINS * resolution_hz
+
+
 def _comb(
     candidate: Candidate,
     ses_hz: NDArray,
@@ -369,7 +404,7 @@ def _comb(
 ) -> HarmonicComb:
     fault_hz = candidate.fault_hz
     harmonics = fault_hz * np.arange(1, COMB_HARMONICS + 1)
-    tolerance = np.maximum(1.5 * resolution_hz, SPEED_TOLERANCE * harmonics)
+    tolerance, ambiguous = comb_search_hz(fault_hz, healthy_lines, resolution_hz)
     checks = [
         find_peaks_at(ses_hz, ses, [h], tolerance_hz=float(tol), significance=significance)
         for h, tol in zip(harmonics, tolerance, strict=True)
@@ -377,12 +412,6 @@ def _comb(
     present = np.array([c.present[0] for c in checks])
     ratio = np.array([c.ratio[0] for c in checks])
     found = np.array([c.frequencies_hz[0] for c in checks])
-    ambiguous = np.array(
-        [
-            _near(healthy_lines, h, tol + resolution_hz)
-            for h, tol in zip(harmonics, tolerance, strict=True)
-        ]
-    )
     ambiguous |= np.array([_near(shaft_lines, h, SPEED_TOLERANCE * h) for h in harmonics])
     if baseline is not None:
         # a healthy-set line that now stands far higher above its floor than in the
@@ -636,7 +665,7 @@ def _band_combs(spectrum, n, fs, band, found, lines, shafts, significance, basel
     ses_hz, ses = band_squared_envelope_spectrum(spectrum, n, fs, band, _comb_reach_hz(found))
     resolution = fs / n
     return {
-        m: _comb(c, ses_hz, ses, lines, shafts, resolution, baseline_combs.get(m), significance)
+        m: _comb(c, ses_hz, ses, lines, shafts[m], resolution, baseline_combs.get(m), significance)
         for m, c in found.items()
     }
 
@@ -681,6 +710,10 @@ def extract_features(
     lines = np.asarray(healthy_envelope_lines_hz(gearset, top))
     shafts = np.asarray(shaft_order_lines_hz(gearset, top))
     uncountable = None if baseline is not None else np.concatenate([lines, shafts])
+    # a fixed-axis gear's own shaft orders are its fault lines, not another source's
+    by_shaft = {b: np.asarray(shaft_order_lines_hz(gearset, top, besides=b))
+                for b in {c.shaft for c in found.values()}}  # fmt: skip
+    shaft_of = {m: by_shaft[c.shaft] for m, c in found.items()}
     # the raw record's spectrum first, so that it is gone before the residual is made: one
     # record-length copy besides the record (and a transform's work) at a time
     sidebands = _sidebands(x, fs, gearset, found)
@@ -707,8 +740,8 @@ def extract_features(
             ratio = baseline.fs_hz / fs
             base_band = (band[0] * ratio, min(band[1] * ratio, baseline.fs_hz / 2.0))
             base_combs = _band_combs(base_spectrum, base_residual.size, baseline.fs_hz,
-                                     base_band, found, lines, shafts, significance, {})  # fmt: skip
-        combs = _band_combs(spectrum, residual.size, fs, band, found, lines, shafts,
+                                     base_band, found, lines, shaft_of, significance, {})  # fmt: skip
+        combs = _band_combs(spectrum, residual.size, fs, band, found, lines, shaft_of,
                             significance, base_combs)  # fmt: skip
         score = max(c.score for c in combs.values())
         tried.append((band, score))

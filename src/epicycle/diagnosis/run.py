@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from epicycle.diagnosis.candidates import candidates
+from epicycle.diagnosis.candidates import (
+    candidates,
+    harmonic_gaps_hz,
+    healthy_envelope_lines_hz,
+)
 from epicycle.diagnosis.decision import decide
 from epicycle.diagnosis.features import (
+    AMBIGUITY_BINS,
+    COMB_HARMONICS,
+    DETECTION_HARMONIC_SHARE,
     SIDEBAND_HARMONICS,
     SIDEBAND_ORDERS,
     SPEED_TOLERANCE,
@@ -49,7 +57,13 @@ def required_duration_s(gearset) -> tuple[float, str]:
     """Shortest record that resolves the gear set's fault signatures, and why.
 
     Two fault frequencies f_a ≠ f_b are resolved by a record of ``2 / |f_a − f_b|`` seconds
-    (two frequency bins), and the impulse pairs of a planet need ``8`` planet periods.
+    (two frequency bins), and the impulse pairs of a planet need ``8`` planet periods. A
+    candidate's comb needs enough of its harmonics (``DETECTION_HARMONIC_SHARE`` of them)
+    clear of the lines the healthy set makes by itself: harmonic k, a gap g_k from the
+    nearest such line, is clear of it in a record of ``AMBIGUITY_BINS / g_k`` seconds (the
+    gaps are the kinematics', fixed at any speed error). A candidate whose harmonics all
+    sit on healthy lines (a fixed ring's fault frequency is the planet pass) is not
+    waited for: no length separates it, and without a baseline it is reported as hidden.
     """
     found = candidates(gearset)
     freqs = sorted({round(c.fault_hz, 9) for c in found})
@@ -58,6 +72,17 @@ def required_duration_s(gearset) -> tuple[float, str]:
         t = RESOLVING_BINS / (b - a)
         if t > need:
             need, why = t, f"to tell the fault frequencies {a:.3f} Hz and {b:.3f} Hz apart"
+    top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found)
+    healthy = np.asarray(healthy_envelope_lines_hz(gearset, top))
+    clear = math.ceil(DETECTION_HARMONIC_SHARE * COMB_HARMONICS)
+    for c in found:
+        gap = np.sort(harmonic_gaps_hz(c.fault_hz, healthy, COMB_HARMONICS))[::-1][clear - 1]
+        if gap <= 1e-9 * c.fault_hz:
+            continue  # on healthy lines at any length
+        if AMBIGUITY_BINS / gap > need:
+            need = AMBIGUITY_BINS / gap
+            why = (f"for {clear} harmonics of {c.member}'s fault frequency "
+                   f"({c.fault_hz:.3f} Hz) to stand clear of the healthy set's lines")  # fmt: skip
     periods = [c.period_s for c in found if c.period_s]
     if periods and PAIR_PERIODS * max(periods) > need:
         need = PAIR_PERIODS * max(periods)
