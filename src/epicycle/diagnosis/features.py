@@ -424,6 +424,10 @@ def _comb(
     )  # fmt: skip
     counted = [int(np.argmin(np.abs(ses_hz - f))) for f in np.concatenate([counted_hz, sidebands])]
     lines = _line_bins(ses_hz, ses, 0.5 * fault_hz, (COMB_HARMONICS + 0.5) * fault_hz)
+    # the comb's own harmonics on healthy-set lines are neither its evidence nor against it:
+    # their lines are left out of the share's denominator as out of its numerator
+    unattributed = {int(np.argmin(np.abs(ses_hz - f))) for f in found[present & ambiguous]}
+    lines = [i for i in lines if all(abs(i - j) > 1 for j in unattributed)]
     power = _line_power(ses, counted)
     total = _line_power(ses, sorted(set(lines) | set(counted)))
     return HarmonicComb(
