@@ -82,11 +82,12 @@ def main() -> None:
                     d = epicycle.diagnose(noisy.channel(channel), noisy.fs_hz, gearset)
                     named = (d.stage, d.member) if d.verdict == "damaged" else (None, None)
                     ok = named == expected
+                    # a damaged record said healthy is missed, not named wrong
+                    word = "right" if ok else "missed" if d.verdict == "healthy" else "WRONG"
                     right[spec or "healthy", channel].append(ok)
                     print(f"  {spec or 'healthy':18s} {channel:12s} seed {seed}: {d.verdict:8s} "
-                          f"stage {d.stage} {d.member} ({d.confidence:.2f}) "
-                          f"{'right' if ok else 'WRONG'}   [simulated in {took:.0f} s]",
-                          flush=True)  # fmt: skip
+                          f"stage {d.stage} {d.member} ({d.confidence:.2f}) {word}   "
+                          f"[simulated in {took:.0f} s]", flush=True)  # fmt: skip
     print("\nnamed right (all points and seeds):")
     for (fault, channel), oks in right.items():
         print(f"  {fault:18s} {channel:12s} {sum(oks)}/{len(oks)}")

@@ -69,6 +69,19 @@ def test_grc_overall_ratio_is_the_sources_81_491(grc):
     assert round(speed_up, 3) == 81.491
 
 
+@pytest.mark.parametrize(
+    ("fast", "slow", "source_ratio"),
+    [("s", "c", 5.714), ("g2", "g1", 3.565), ("g4", "g3", 4.00)],
+)
+def test_grc_stage_ratios_are_the_sources(grc, fast, slow, source_ratio):
+    # the per-stage ratios of Oyague 2011 (NREL/TP-5000-47773) Tables 8-10 as tabulated in
+    # saxenam06/fastcad docs/grc/data-inventory.md ("Gears"), to the digits given
+    members = grc.kinematics.members
+    ratio = abs(members[fast].speed_hz / members[slow].speed_hz)
+    digits = len(str(source_ratio).split(".")[1])
+    assert round(ratio, digits) == source_ratio
+
+
 def test_grc_generator_turns_near_its_rated_1800_rpm(grc):
     # Oyague 2011: rotor 22.1 r/min, generator 1800 r/min (nominal, 0.05 % apart)
     assert grc.kinematics.shafts["hss"].speed_rpm == pytest.approx(1800.0, rel=1e-3)

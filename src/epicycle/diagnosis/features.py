@@ -110,8 +110,9 @@ class HarmonicComb:
         Whether each is a significant peak (local maximum above 3× the local floor).
     ambiguous
         Whether each falls on a line the healthy gear set makes by itself (mesh beats,
-        planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`),
-        or within the speed uncertainty on a shaft order
+        planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`)
+        within the record's resolution (:func:`comb_search_hz`), or within the speed
+        uncertainty on a shaft order of a body the gear is not on
         (:func:`~epicycle.diagnosis.candidates.shaft_order_lines_hz`):
         such a harmonic is not counted as evidence, unless a baseline record is given and
         the harmonic stands ``BASELINE_RISE`` times higher above its floor than there.
@@ -119,7 +120,8 @@ class HarmonicComb:
         Peak over local floor, per harmonic.
     power
         Envelope power in the present, unambiguous harmonics (sum of their peak bins ±1)
-        and in their carrier sidebands ``sidebands_hz``.
+        and in their carrier sidebands ``sidebands_hz``; present ambiguous harmonics are
+        left out of ``fraction``'s denominator too.
     sidebands_hz
         For a planet, the sidebands k·f_fault ± m·f_pass (m = 1, 2) of the counted
         harmonics that are significant peaks on no healthy line and no harmonic of the
@@ -743,8 +745,8 @@ def extract_features(
             # the same band in shaft orders: an order-tracked baseline has its own fs
             ratio = baseline.fs_hz / fs
             base_band = (band[0] * ratio, min(band[1] * ratio, baseline.fs_hz / 2.0))
-            base_combs = _band_combs(base_spectrum, base_residual.size, baseline.fs_hz,
-                                     base_band, found, lines, shaft_of, significance, {})  # fmt: skip
+            base_combs = _band_combs(base_spectrum, base_residual.size, baseline.fs_hz, base_band,
+                                     found, lines, shaft_of, significance, {})  # fmt: skip
         combs = _band_combs(spectrum, residual.size, fs, band, found, lines, shaft_of,
                             significance, base_combs)  # fmt: skip
         score = max(c.score for c in combs.values())
