@@ -28,6 +28,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import epicycle
 from epicycle.diagnosis import required_duration_s
+from epicycle.dynamics.errors import SimulationError
 from epicycle.gearset.faults import parse_fault
 
 from machine import describe
@@ -74,7 +75,11 @@ def main() -> None:
         for spec, expected in FAULTS.items():
             faults = [parse_fault(spec, gearset)] if spec else []
             start = time.perf_counter()
-            record = epicycle.simulate(gearset, need + 0.05, faults=faults, fs_hz=FS_HZ)
+            try:
+                record = epicycle.simulate(gearset, need + 0.05, faults=faults, fs_hz=FS_HZ)
+            except SimulationError as exc:  # a dynamics failure, not a diagnosis result
+                print(f"  {spec or 'healthy':18s} not simulated: {exc}", flush=True)
+                continue
             took = time.perf_counter() - start
             for channel in CHANNELS:
                 for seed in range(1, args.seeds + 1):
