@@ -88,7 +88,9 @@ def main() -> None:
                     named = (d.stage, d.member) if d.verdict == "damaged" else (None, None)
                     ok = named == expected
                     # a damaged record said healthy is missed, not named wrong
-                    word = "right" if ok else "missed" if d.verdict == "healthy" else "WRONG"
+                    # and one whose gear is left open is not named wrong either
+                    word = ("right" if ok else "missed" if d.verdict == "healthy"
+                            else "open" if d.member is None else "WRONG")  # fmt: skip
                     right[spec or "healthy", channel].append(ok)
                     print(f"  {spec or 'healthy':18s} {channel:12s} seed {seed}: {d.verdict:8s} "
                           f"stage {d.stage} {d.member} ({d.confidence:.2f}) {word}   "
