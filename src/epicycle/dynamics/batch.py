@@ -33,6 +33,7 @@ from epicycle.dynamics.integrate import (
 )
 from epicycle.dynamics.newmark import lockstep_key, run_newmark_batch
 from epicycle.dynamics.response import Response
+from epicycle.dynamics.stability import divergence_limit
 from epicycle.dynamics.static import rigid_body_mode, static_state
 from epicycle.dynamics.stepping import COMPILED_METHODS, SCHEME_NAMES, choose_step, output_filter
 from epicycle.gearset.faults import ToothFault
@@ -219,7 +220,6 @@ def _prepare(case: BatchCase, time_origin: str | float, settle_s: float, n_out: 
     _refuse_impossible(estimate, choice, fs_hz, step_s)
     rigid = rigid_body_mode(model)
     q_static = static_state(model, origin - settle_s, rigid)
-    # a response 1e4 times the static deflection has diverged (as in simulate)
-    limit = 1e4 * max(np.abs(q_static).max(), 1e-9)
+    limit = divergence_limit(q_static, q_static)  # as in simulate
     return _Prepared(case, model, origin, q_static, np.zeros(model.n_dof), rigid, limit,
                      estimate.memory_bytes)  # fmt: skip

@@ -39,6 +39,7 @@ from epicycle.dynamics.errors import SimulationArgumentError, SimulationError, r
 from epicycle.dynamics.newmark import PRECISIONS, run_newmark, window_rows
 from epicycle.dynamics.reference import REFINEMENT, SOLVE_IVP_METHODS, run_solve_ivp
 from epicycle.dynamics.response import Response
+from epicycle.dynamics.stability import divergence_limit
 from epicycle.dynamics.static import rigid_body_mode, static_state
 from epicycle.dynamics.stepping import (
     COMPILED_METHODS,
@@ -497,8 +498,7 @@ def _integrate(run: _Run, sink: Callable | None = None):
     :func:`~epicycle.dynamics.newmark.run_newmark`) and None is returned for them."""
     o = run.options
     if run.method in COMPILED_METHODS:
-        # a response 1e4 times the static deflection has diverged
-        limit = 1e4 * max(np.abs(run.q0).max(), np.abs(run.q_static).max(), 1e-9)
+        limit = divergence_limit(run.q0, run.q_static)
         *out, stepping_s = run_newmark(
             run.model, run.t0, run.n_out, run.choice, run.q0, run.v0, run.rigid, o["progress"],
             o["chunk_s"], run.fs_hz, run.fir, limit, *o["ripple"], o["precision"], sink=sink,

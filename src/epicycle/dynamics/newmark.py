@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from epicycle.dynamics.assembly import GearSetModel
 from epicycle.dynamics.errors import SimulationArgumentError, SimulationError
+from epicycle.dynamics.stability import growth_error
 from epicycle.dynamics.static import rigid_body_mode, static_deflection
 from epicycle.dynamics.stepping import StepChoice, mesh_stiffness_range
 from epicycle.dynamics.threads import one_blas_thread
@@ -312,12 +313,13 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
                            s_force, operator, offset, plan, fir, rigid_vec, rigid_m, *out,
                            limit, ext_cols, ext_force)  # fmt: skip
         if status >= 0:
-            which = f" (case {case} of the batch)" if cases > 1 else ""
-            raise SimulationError(
-                f"the simulation diverged at t = {t0 + status * choice.step_s:.6f} s{which} "
-                "(the displacements grew without bound); nothing was written. Check the "
-                "supports and the step"
-            )
+            # the samples written before the trip, for what grew and how fast
+            written = out[0][case, : max(0, min(rows, status // choice.substeps - base))]
+            error = growth_error(models[case], t0 + status * choice.step_s, fs_hz,
+                                 choice.step_s, written)  # fmt: skip
+            if cases > 1:
+                error = SimulationError(f"case {case} of the batch: {error}")
+            raise error
 
     # Step 0 alone (it only writes the first output sample, which the run rewrites the
     # same) loads the compiled kernel from Numba's cache before the clock starts.
