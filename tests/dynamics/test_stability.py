@@ -40,7 +40,7 @@ def _pair_multipliers(speed_rpm: float):
 
 
 def test_a_mesh_varying_at_twice_a_natural_frequency_has_a_floquet_multiplier_above_one():
-    mu, period = _pair_multipliers(UNSTABLE_RPM)
+    mu, _ = _pair_multipliers(UNSTABLE_RPM)
     assert abs(mu[0]) > 1.1  # it grows by > 10 % every mesh period
     # principal resonance: the growing solution turns by half a cycle every mesh period
     assert mu[0].real < 0 and abs(mu[0].imag) < 1e-6 * abs(mu[0])
