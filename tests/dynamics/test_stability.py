@@ -9,7 +9,7 @@ import re
 import numpy as np
 import pytest
 
-from epicycle.dynamics import GearSetModel, simulate
+from epicycle.dynamics import GearSetModel, simulate, simulate_to_file
 from epicycle.dynamics.errors import SimulationError
 from epicycle.dynamics.stability import floquet_multipliers
 from epicycle.gearset.faults import parse_fault
@@ -53,6 +53,10 @@ def _growth_rate(message: str) -> float:
     return 1.0 / float(re.search(r"×e every ([0-9.e+-]+) s", message).group(1))
 
 
+def _frequency(message: str) -> float:
+    return float(re.search(r"at about ([0-9.]+) Hz", message).group(1))
+
+
 def test_a_parametrically_unstable_run_stops_naming_the_mesh_the_speed_and_the_cause():
     gearset = heavy_pair_rig(UNSTABLE_RPM)
     with pytest.raises(SimulationError) as caught:
@@ -65,11 +69,26 @@ def test_a_parametrically_unstable_run_stops_naming_the_mesh_the_speed_and_the_c
     mu, period = _pair_multipliers(UNSTABLE_RPM)
     floquet_rate = math.log(abs(mu[0])) / period
     assert _growth_rate(message) == pytest.approx(floquet_rate, rel=0.1)
-    frequency = float(re.search(r"at about ([0-9.]+) Hz", message).group(1))
-    assert frequency == pytest.approx(0.5 / period, rel=0.01)
+    assert _frequency(message) == pytest.approx(0.5 / period, rel=0.01)
     with pytest.raises(SimulationError) as fine:
         simulate(gearset, 0.1, fs_hz=FS_HZ, step_s=1e-6)
     assert _growth_rate(str(fine.value)) == pytest.approx(_growth_rate(message), rel=0.02)
+
+
+def test_a_streamed_run_reports_the_growth_as_a_run_in_memory_does_and_writes_nothing(tmp_path):
+    gearset = heavy_pair_rig(UNSTABLE_RPM)
+    with pytest.raises(SimulationError) as in_memory:
+        simulate(gearset, 0.1, fs_hz=FS_HZ)
+    target = tmp_path / "record.h5"
+    # chunks of 10 ms: the growth is judged from the last chunk handed over and the
+    # samples of the current one, a shorter history than the run in memory has
+    with pytest.raises(SimulationError) as streamed:
+        simulate_to_file(target, gearset, 0.1, fs_hz=FS_HZ, chunk_s=0.01)
+    message, reference = str(streamed.value), str(in_memory.value)
+    assert "parametrically unstable" in message and "mesh m1-w1_1" in message
+    assert _growth_rate(message) == pytest.approx(_growth_rate(reference), rel=0.1)
+    assert _frequency(message) == pytest.approx(_frequency(reference), rel=0.01)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_beside_the_unstable_speed_the_run_stays_near_its_static_deflection():
@@ -86,4 +105,4 @@ def test_grc750_with_a_missing_tooth_on_g2_at_the_rated_point_is_reported_unstab
     gearset = grc750_estimated()
     fault = parse_fault("missing_tooth:g2", gearset)
     with pytest.raises(SimulationError, match=r"22\.1 r/min of c\).*parametrically unstable"):
-        simulate(gearset, 1.0, faults=[fault], fs_hz=FS_HZ)
+        simulate(gearset, 1.5, faults=[fault], fs_hz=FS_HZ)

@@ -306,6 +306,7 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
     base = 0  # the sample in the first row of ``out``
 
     ext_cols, ext_force = _external_forces(models, t0, choice, total + 1, s_force.shape[1])
+    handed_over = np.empty((cases, 0, n))  # a streamed run's last displacements handed over
 
     def advance(first: int, last: int) -> None:
         status, case = run(t0, choice.step_s, choice.beta, first, last, choice.substeps,
@@ -313,8 +314,10 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
                            s_force, operator, offset, plan, fir, rigid_vec, rigid_m, *out,
                            limit, ext_cols, ext_force)  # fmt: skip
         if status >= 0:
-            # the samples written before the trip, for what grew and how fast
+            # the samples written before the trip (a streamed run: with the chunk handed
+            # over last), for what grew and how fast
             written = out[0][case, : max(0, min(rows, status // choice.substeps - base))]
+            written = np.concatenate([handed_over[case], written])
             error = growth_error(models[case], t0 + status * choice.step_s, fs_hz,
                                  choice.step_s, written)  # fmt: skip
             if cases > 1:
@@ -337,6 +340,7 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
             done = n_out if last == total else (last - delay - 1) // choice.substeps + 1
             if done > base:
                 sink(base, *(x[:, : done - base] for x in out))
+                handed_over = out[0][:, : done - base].copy()
                 for x in out:  # the rows already written for later samples move up
                     x[:, : rows - (done - base)] = x[:, done - base :]
                 base = done

@@ -42,10 +42,10 @@ from epicycle.dynamics.static import rigid_body_mode, static_deflection
 __all__ = ["DIVERGENCE_FACTOR", "divergence_limit", "floquet_multipliers", "growth_error"]
 
 #: The compiled run stops once a displacement exceeds this multiple of the largest static
-#: one: a mesh then carries about ten times its load, far past the loss of contact the
-#: linear model does not describe. A missing tooth legitimately reaches ~2.4 (grc750 g3,
-#: li2017 p1_1: 2.1).
-DIVERGENCE_FACTOR = 10.0
+#: one: far past the loss of contact the linear model does not describe. Bounded responses
+#: with a missing tooth reach 2.1 (li2017, p1_1) and 2.6–8.9 (grc750 at 18 and 22.1 r/min,
+#: the most with g4 at 18 r/min: the pinion's rotation, steady over 100 s).
+DIVERGENCE_FACTOR = 30.0
 #: Growth faster than this per step is the scheme's own (the step above its stability
 #: limit), not a mode of the train.
 _NUMERICAL_GROWTH_PER_STEP = 0.05
@@ -131,22 +131,27 @@ def growth_error(model: GearSetModel, trip_s: float, fs_hz: float, step_s: float
     if q.shape[0] < 32:
         return SimulationError(numerical)
     g = model.mesh_gradients
-    static = g @ static_deflection(model, model.stiffness_matrix(), rigid_body_mode(model))
-    dynamic = (q - q[0]) @ g.T
+    q_static = static_deflection(model, model.stiffness_matrix(), rigid_body_mode(model))
+    static = g @ q_static
+    dynamic = (q - q_static) @ g.T
     tail = dynamic[-max(1, q.shape[0] // 10) :]
     ratio = np.abs(tail).max(axis=0) / np.maximum(np.abs(static), 1e-30)
     mesh = int(np.argmax(ratio))
     x = dynamic[:, mesh]
-    # growth: the largest |x| of the last quarter of the record against the quarter before
-    quarter = q.shape[0] // 4
-    late, early = np.abs(x[-quarter:]).max(), np.abs(x[-2 * quarter : -quarter]).max()
-    rate = math.log(late / early) * fs_hz / quarter if early > 0 and late > 0 else math.inf
+    # growth: a straight line through the logarithms of the largest |x| of 16 blocks of the
+    # record's last half (the modes beat, so two blocks alone would scatter)
+    half = x[-(q.shape[0] // 2) :]
+    blocks = np.abs(half[: half.size // 16 * 16]).reshape(16, -1).max(axis=1)
+    if blocks.min() > 0:
+        centres = (np.arange(16) + 0.5) * (half.size // 16) / fs_hz
+        rate = float(np.polyfit(centres, np.log(blocks), 1)[0])
+    else:
+        rate = math.inf
     # its frequency: the peak of the last half's spectrum, zero-padded to place it finely
-    half = x[-2 * quarter :]
     padded = 16 * half.size
     spectrum = np.abs(np.fft.rfft((half - half.mean()) * np.hanning(half.size), n=padded))
     f_hz = float(np.argmax(spectrum[16:]) + 16) * fs_hz / padded
-    if not math.isfinite(rate) or rate * step_s > _NUMERICAL_GROWTH_PER_STEP:
+    if not math.isfinite(rate) or rate <= 0 or rate * step_s > _NUMERICAL_GROWTH_PER_STEP:
         return SimulationError(numerical)
     name = model.mesh_names[mesh]
     return SimulationError(
