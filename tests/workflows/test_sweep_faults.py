@@ -198,7 +198,7 @@ def test_a_worker_killed_during_a_cli_sweep_leaves_it_complete(tmp_path, referen
     sweep = _epicycle("sweep", str(out), *CLI_GRID, "--workers", "2", "--zarr")
     _wait_for_a_record(sweep, out)
     workers = [p for p in psutil.Process(sweep.pid).children(recursive=True)
-               if "spawn_main" in " ".join(p.cmdline())]  # fmt: skip
+               if "resource_tracker" not in " ".join(p.cmdline())]  # forked or spawned
     assert len(workers) == 2
     workers[0].kill()  # SIGKILL, as the kernel's out-of-memory killer does
     stdout, stderr = sweep.communicate(timeout=300)

@@ -24,6 +24,7 @@ import contextlib
 import logging
 import secrets
 import signal
+import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
@@ -44,6 +45,22 @@ ALLOWED_FAILURES = 3
 #: Seconds to wait for a scheduler that was named, and for a cluster to close.
 CONNECT_TIMEOUT_S = 10
 CLOSE_TIMEOUT_S = 10
+#: How a local cluster's nannies start their worker processes: forked on Linux, where a
+#: fork starts with what this process has imported (measured: a cluster of 2 up in 0.8 s
+#: and its first task at once, against 3-10 s and 0.8-2.9 s of imports per worker
+#: spawned, at load averages of 3-6 on 2 cores); spawned elsewhere (macOS's system
+#: libraries are not safe to fork, Windows cannot). h5py and Zarr take their locks over
+#: a fork; the tasks set their own BLAS threads (:func:`on_one_blas_thread`).
+START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
+#: The scheduler and the nannies of a local cluster live in this process, which also writes
+#: the records. Their periodic checks took 4.7 % of a core from the workers on an idle
+#: cluster of 2 at distributed's intervals (0.5 s, 0.1 s and 20 ms), 0.9 % at these. (The
+#: memory check is how a nanny restarts a worker near its memory limit.)
+_QUIET_POLLING = {
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.tick.interval": "1s",
+}
 #: Seconds a local worker still simulating when its cluster closes (after Ctrl-C) is given
 #: to stop before it is killed (it has nothing to save: the results are the caller's).
 WORKER_STOP_S = 1.0
@@ -103,28 +120,34 @@ def dask_setup(worker: Any) -> None:
 def local_cluster(workers: int) -> Iterator[Any]:
     """A ``distributed.LocalCluster`` of ``workers`` processes with one thread each, its
     dashboard on any free port, quiet logs, :data:`ALLOWED_FAILURES` worker deaths per
-    task and workers that leave Ctrl-C to it (:func:`dask_setup`); closed on exit. (Its
-    nannies start each worker with one BLAS thread, distributed's default.)"""
+    task and workers that leave Ctrl-C to it (:func:`dask_setup`), started by
+    :data:`START_METHOD`; closed on exit. The settings hold for the cluster's life, so a
+    worker that dies is started again the same way."""
     import dask
     from distributed import LocalCluster
 
-    try:
-        with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+    settings = {
+        "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+        "distributed.worker.multiprocessing-method": START_METHOD,
+        **_QUIET_POLLING,
+    }
+    with dask.config.set(settings):
+        try:
             cluster = LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                 silence_logs=logging.CRITICAL, preload=[__name__],
             )  # fmt: skip
-    except Exception as exc:  # a worker process that died or timed out while starting
-        raise ClusterError(
-            f"cannot start a local Dask cluster of {workers} worker process(es): "
-            f"{type(exc).__name__}: {exc}"
-        ) from None
-    try:
-        yield cluster
-    finally:
-        with _quiet():
-            cluster.sync(_stop_workers, cluster)
-            cluster.close(timeout=CLOSE_TIMEOUT_S)
+        except Exception as exc:  # a worker process that died or timed out while starting
+            raise ClusterError(
+                f"cannot start a local Dask cluster of {workers} worker process(es): "
+                f"{type(exc).__name__}: {exc}"
+            ) from None
+        try:
+            yield cluster
+        finally:
+            with _quiet():
+                cluster.sync(_stop_workers, cluster)
+                cluster.close(timeout=CLOSE_TIMEOUT_S)
 
 
 async def _stop_workers(cluster: Any) -> None:
@@ -155,8 +178,9 @@ def connected(*, workers: int | None = None, scheduler: str | None = None) -> It
     """A ``distributed.Client`` of a local cluster of ``workers`` processes (started here,
     stopped on exit) or of the existing cluster at ``scheduler`` (``tcp://host:8786``;
     its workers need epicycle installed, not the files of the caller); ``None`` (run
-    here) without either. A local cluster's workers are spawned: a script that starts one
-    needs the ``if __name__ == "__main__":`` guard.
+    here) without either. A local cluster's workers are spawned where they are not forked
+    (:data:`START_METHOD`): a script that starts one needs the
+    ``if __name__ == "__main__":`` guard.
 
     Raises
     ------

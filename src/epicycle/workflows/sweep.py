@@ -517,9 +517,9 @@ def run_sweep(
         Where the records and the manifest go (created if missing).
     workers
         Start a local dask.distributed cluster of this many worker processes (one thread
-        each) and run one task per simulation on it. Its workers are started with
-        ``multiprocessing``'s spawn: a script calling this needs the
-        ``if __name__ == "__main__":`` guard.
+        each) and run one task per simulation on it. Its workers are forked from this
+        process on Linux (they start with the simulator imported here) and spawned
+        elsewhere: a script calling this needs the ``if __name__ == "__main__":`` guard.
     scheduler
         Or run the tasks on an existing cluster: its scheduler's address. Without
         either, the simulations run here, one after another.
@@ -557,6 +557,8 @@ def run_sweep(
                                        scheduler=scheduler, force=force, resume=resume,
                                        zarr=zarr)  # fmt: skip
     started = time.perf_counter()
+    if workers is not None:  # imported once here, not in each worker forked from here
+        import epicycle.dynamics.integrate  # noqa: F401
     with connected(workers=workers, scheduler=scheduler) as client:  # before any file
         rows, todo, ran, failures, interrupted = _run(gearset, spec, channels, cases, out, client,
                                                 resume=resume, force=force, zarr=zarr,
