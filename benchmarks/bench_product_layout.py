@@ -11,7 +11,12 @@ precision. Variants:
 - ``case innermost, B cases``: each sum in the order of j, the loop over the cases
   innermost (no reduction across the vector lanes, so no reassociation: every case's sums
   are those of the row-vectorised single case, bit for bit, whatever B), four rows at a
-  time.
+  time;
+- ``BLAS sgemm, B cases``: ``numpy.dot`` of the operator and a (columns × B) block, which
+  Numba hands to the BLAS NumPy was built with (OpenBLAS here), and whether each case's
+  column comes out the same bit for bit as that case alone (B = 1) and as in a batch of
+  32: the library sums a column in an order that depends on where the column falls in
+  its panels, so a case's product would depend on the batch.
 
 Each figure is the best CPU time per case of ``--repeats`` rounds (the machine may be
 shared).
@@ -84,6 +89,26 @@ def cases_innermost(reps, work, out, operator):
     return out[0, 0]
 
 
+@njit(nogil=True)
+def blas_cases(reps, work, out, operator):
+    for _ in range(reps):
+        work[0, 0] += np.float32(1e-9)
+        np.dot(operator, work, out)
+    return out[0, 0]
+
+
+def blas_columns_as_alone(operator, block) -> tuple[bool, bool]:
+    """(each column of operator · block equals that column's product alone, … equals it
+    in a batch of 32 columns)."""
+    together = operator @ block
+    alone = all(np.array_equal(together[:, c], (operator @ block[:, c : c + 1])[:, 0])
+                for c in range(block.shape[1]))  # fmt: skip
+    wide = np.concatenate([block, np.ones((block.shape[0], 32 - block.shape[1]), np.float32)],
+                          axis=1) if block.shape[1] < 32 else block  # fmt: skip
+    in_32 = np.array_equal(together, (operator @ wide)[:, : block.shape[1]])
+    return alone, in_32
+
+
 def best_per_call(run, args, reps: int, repeats: int) -> float:
     run(2, *args)  # compile
     best = np.inf
@@ -117,6 +142,15 @@ def main() -> None:
                                  max(50, 1000 // cases), args.repeats)  # fmt: skip
         label = f"case innermost, {cases} cases"
         print(f"{label:28s} {per_call / cases * 1e6:7.3f} us per case")
+    for cases in (1, 4, 8, 16, 32):
+        batch = rng.standard_normal((COLUMNS, cases)).astype(np.float32)
+        out = np.empty((ROWS, cases), np.float32)
+        per_call = best_per_call(blas_cases, (batch.copy(), out, operator),
+                                 max(200, 4000 // cases), args.repeats)  # fmt: skip
+        alone, in_32 = blas_columns_as_alone(operator, batch)
+        label = f"BLAS sgemm, {cases} cases"
+        print(f"{label:28s} {per_call / cases * 1e6:7.3f} us per case; each case as alone: "
+              f"{alone}, as in a batch of 32: {in_32}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -197,8 +197,9 @@ def test_a_worker_killed_during_a_cli_sweep_leaves_it_complete(tmp_path, referen
     out = tmp_path / "dataset"
     sweep = _epicycle("sweep", str(out), *CLI_GRID, "--workers", "2", "--zarr")
     _wait_for_a_record(sweep, out)
+    # the worker processes, forked or spawned (not multiprocessing's resource tracker)
     workers = [p for p in psutil.Process(sweep.pid).children(recursive=True)
-               if "resource_tracker" not in " ".join(p.cmdline())]  # forked or spawned
+               if "resource_tracker" not in " ".join(p.cmdline())]  # fmt: skip
     assert len(workers) == 2
     workers[0].kill()  # SIGKILL, as the kernel's out-of-memory killer does
     stdout, stderr = sweep.communicate(timeout=300)
