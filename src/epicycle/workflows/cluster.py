@@ -52,14 +52,19 @@ CLOSE_TIMEOUT_S = 10
 #: libraries are not safe to fork, Windows cannot). h5py and Zarr take their locks over
 #: a fork; the tasks set their own BLAS threads (:func:`on_one_blas_thread`).
 START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
-#: The scheduler and the nannies of a local cluster live in this process, which also writes
-#: the records. Their periodic checks took 4.7 % of a core from the workers on an idle
-#: cluster of 2 at distributed's intervals (0.5 s, 0.1 s and 20 ms), 0.9 % at these. (The
-#: memory check is how a nanny restarts a worker near its memory limit.)
+#: What a local cluster does beside the tasks, cut down: on one worker it runs on the idle
+#: second core, on two it takes time from the simulations. The scheduler and the nannies
+#: live in this process, which also writes the records; their periodic checks took 4.7 %
+#: of a core on an idle cluster of 2 at distributed's intervals (0.5 s, 0.1 s and 20 ms),
+#: 0.9 % at these (the memory check is how a nanny restarts a worker near its memory
+#: limit). Each worker's statistical profiler (100 samples a second of the task's stack,
+#: for the dashboard's profile page) took 10-11 % of the worker's CPU during a simulation
+#: on the loaded machine, 1.5 % without it.
 _QUIET_POLLING = {
     "distributed.admin.system-monitor.interval": "2s",
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.tick.interval": "1s",
+    "distributed.worker.profile.enabled": False,
 }
 #: Seconds a local worker still simulating when its cluster closes (after Ctrl-C) is given
 #: to stop before it is killed (it has nothing to save: the results are the caller's).
