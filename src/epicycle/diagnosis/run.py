@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from epicycle.diagnosis.candidates import candidates
+from epicycle.diagnosis.candidates import (
+    candidates,
+    harmonic_gaps_hz,
+    healthy_envelope_lines_hz,
+)
 from epicycle.diagnosis.decision import decide
 from epicycle.diagnosis.features import (
+    AMBIGUITY_BINS,
+    COMB_HARMONICS,
+    DETECTION_HARMONIC_SHARE,
     SIDEBAND_HARMONICS,
     SIDEBAND_ORDERS,
     SPEED_TOLERANCE,
@@ -18,7 +26,7 @@ from epicycle.diagnosis.features import (
 from epicycle.diagnosis.result import Diagnosis, Finding
 from epicycle.errors import EpicycleError
 from epicycle.signal.checks import SignalInputError, check_samples
-from epicycle.signal.speed import frame_speeds, track_speed
+from epicycle.signal.speed import speed_variation, track_speed
 from epicycle.signal.tsa import order_track, tacho_pulse_times
 
 __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
@@ -29,15 +37,15 @@ __all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
 RESOLVING_BINS = 2.0
 PAIR_PERIODS = 8
 # Tacho-less speed tracking (signal/speed.py): the mesh harmonics and planet-pass sidebands
-# demodulated, the first frames looked at to decide whether the speed moves at all, the
-# speed range (5th-95th percentile of the frames, over the mean) above which the lines may
-# be smeared past the comb's search tolerance, and how much more the mesh band's power must
+# demodulated; whether the speed moves at all, from consecutive frames of the record's
+# middle (the speeds of those whose lines stand out of the noise must range, 5th-95th
+# percentile over the mean, over more than the comb's search tolerance before the lines
+# can be smeared past it); and how much more the mesh band's power must
 # gather into lines once resampled at the tracked angle for the tracked record to be used
 # (the smearing shown, not assumed: a wrong speed smears the lines further).
 TRACKED_MESH_HARMONICS = 4
 TRACKED_SIDEBANDS = 2
-SMEAR_FRAMES = 64
-SMEAR_SPEED_RANGE = 0.004
+SMEAR_SPEED_RANGE = SPEED_TOLERANCE
 SMEAR_LINE_GAIN = 1.5
 
 
@@ -49,7 +57,13 @@ def required_duration_s(gearset) -> tuple[float, str]:
     """Shortest record that resolves the gear set's fault signatures, and why.
 
     Two fault frequencies f_a ≠ f_b are resolved by a record of ``2 / |f_a − f_b|`` seconds
-    (two frequency bins), and the impulse pairs of a planet need ``8`` planet periods.
+    (two frequency bins), and the impulse pairs of a planet need ``8`` planet periods. A
+    candidate's comb needs enough of its harmonics (``DETECTION_HARMONIC_SHARE`` of them)
+    clear of the lines the healthy set makes by itself: harmonic k, a gap g_k from the
+    nearest such line, is clear of it in a record of ``AMBIGUITY_BINS / g_k`` seconds (the
+    gaps are the kinematics', fixed at any speed error). A candidate whose harmonics all
+    sit on healthy lines (a fixed ring's fault frequency is the planet pass) is not
+    waited for: no length separates it, and without a baseline it is reported as hidden.
     """
     found = candidates(gearset)
     freqs = sorted({round(c.fault_hz, 9) for c in found})
@@ -58,6 +72,17 @@ def required_duration_s(gearset) -> tuple[float, str]:
         t = RESOLVING_BINS / (b - a)
         if t > need:
             need, why = t, f"to tell the fault frequencies {a:.3f} Hz and {b:.3f} Hz apart"
+    top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found)
+    healthy = np.asarray(healthy_envelope_lines_hz(gearset, top))
+    clear = math.ceil(DETECTION_HARMONIC_SHARE * COMB_HARMONICS)
+    for c in found:
+        gap = np.sort(harmonic_gaps_hz(c.fault_hz, healthy, COMB_HARMONICS))[::-1][clear - 1]
+        if gap <= 1e-9 * c.fault_hz:
+            continue  # on healthy lines at any length
+        if AMBIGUITY_BINS / gap > need:
+            need = AMBIGUITY_BINS / gap
+            why = (f"for {clear} harmonics of {c.member}'s fault frequency "
+                   f"({c.fault_hz:.3f} Hz) to stand clear of the healthy set's lines")  # fmt: skip
     periods = [c.period_s for c in found if c.period_s]
     if periods and PAIR_PERIODS * max(periods) > need:
         need = PAIR_PERIODS * max(periods)
@@ -164,27 +189,43 @@ def _speed_tracked(x, fs, gearset, label):
     """Without a tacho: ``x`` order tracked at the speed its mesh lines give, when they are
     smeared (the speed moves by more than the comb's tolerance and resampling at the
     tracked angle sharpens the lines); else ``x`` as it is. Returns what
-    :func:`_order_tracked` returns, the note None when nothing was done."""
+    :func:`_order_tracked` returns, the note None when the speed was not seen to move and
+    a finding saying so when it moved but could not be tracked."""
     input_hz, orders = _mesh_line_orders(gearset, fs)
     if not orders:
         return x, fs, gearset, None
     try:
-        _, first = frame_speeds(x, fs, speed_hz=input_hz, orders=orders, max_frames=SMEAR_FRAMES)
+        moves = speed_variation(x, fs, speed_hz=input_hz, orders=orders)
     except ValueError:
         return x, fs, gearset, None
-    spread = float(np.subtract(*np.percentile(first, [95, 5])) / np.mean(first))
-    if first.size < 3 or spread <= SMEAR_SPEED_RANGE:
+    if moves.spread <= SMEAR_SPEED_RANGE:
         return x, fs, gearset, None
+    moved = (
+        f"{label}: no tacho, and the mesh lines show the speed moving (over "
+        f"{100 * moves.spread:.2f} % of its mean in the {np.sum(moves.seen)} of "
+        f"{moves.seen.size} frames whose lines stand out of the noise)"
+    )
+
+    def untracked(why):
+        note = Finding("order tracking", f"{moved}, but {why}: analysed as it is, and the "
+                       "fault lines may be smeared past the comb's tolerance", supports=None,
+                       score=0.0)  # fmt: skip
+        return x, fs, gearset, note
+
     try:
         track = track_speed(x, fs, speed_hz=input_hz, orders=orders)
-        tracked = order_track(x, fs, speed_hz=track.speed_hz)
-    except ValueError:
-        return x, fs, gearset, None
+        tracked = order_track(x, fs, speed_hz=track.speed_at(np.arange(x.size) / fs))
+    except ValueError as exc:
+        return untracked(f"it could not be tracked ({exc})")
     mean_hz = track.mean_speed_hz
     if abs(mean_hz / input_hz - 1.0) > SPEED_TOLERANCE:
         # the speed stated is the record's mean: a track that disagrees has locked onto a
         # neighbouring line's series (the sideband lattices line up with a shifted speed)
-        return x, fs, gearset, None
+        return untracked(
+            f"the tracked mean speed ({60.0 * mean_hz:.1f} r/min) disagrees with the one "
+            f"stated ({60.0 * input_hz:.1f} r/min) by more than "
+            f"{100 * SPEED_TOLERANCE:.1f} %: the track is not trusted"
+        )
     fs_eq = tracked.samples_per_rev * mean_hz
     # the band of the mesh lines, in the record's frequencies and in the tracked record's
     band = (0.9 * min(orders) * input_hz, 1.1 * max(orders) * input_hz)
@@ -192,15 +233,22 @@ def _speed_tracked(x, fs, gearset, label):
     after = _concentration(tracked.x, fs_eq, tuple(f * mean_hz / input_hz for f in band))
     gain = after / before if before > 0 else 0.0
     if gain < SMEAR_LINE_GAIN:
-        return x, fs, gearset, None
+        return untracked(
+            f"resampling at the tracked angle gathered the mesh band's power only "
+            f"{gain:.2f}× more into lines (at least {SMEAR_LINE_GAIN:g}× is asked): the "
+            "track is not trusted"
+        )
     sign = 1.0 if gearset.spec.operating.input_speed >= 0 else -1.0
     tracked_set = gearset.with_operating(input_speed_rpm=sign * 60.0 * mean_hz)
+    lines = (
+        f"from {track.orders.size} mesh lines' phases (orders "
+        f"{', '.join(f'{o:.2f}' for o in track.orders)})"
+        if track.orders.size
+        else "from the frames' mesh lines alone (no demodulation pass sharpened them)"
+    )
     note = Finding(
         "order tracking",
-        f"{label}: no tacho, and the mesh lines are smeared (the speed moves over "
-        f"{100 * spread:.2f} % of its mean between frames): speed tracked from "
-        f"{track.orders.size} mesh lines (orders "
-        f"{', '.join(f'{o:.2f}' for o in track.orders)}), mean {60.0 * mean_hz:.1f} r/min, "
+        f"{moved}: speed tracked {lines}, mean {60.0 * mean_hz:.1f} r/min, "
         f"varying by {100 * track.variation:.2f} % peak to peak; resampled at "
         f"{tracked.samples_per_rev} samples per input revolution, the spectrum's power "
         f"gathered {gain:.1f}× more into its lines; analysed as a constant-speed record at "
