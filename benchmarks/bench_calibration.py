@@ -56,10 +56,12 @@ CONFIDENCE_BINS = (0.0, 0.2, 0.4, 0.6, 0.8, 0.95, 1.0 + 1e-9)
 RIGHT_WHEN_DAMAGED = ("correct", "stage_only", "unlocated")
 
 
-def healthy_draws(count: int, seed: int):
+def healthy_draws(count: int, seed: int, facts=None):
+    """``count`` healthy draws of varied conditions, alternating the two gear sets."""
     rng = np.random.default_rng(seed)
     sets = gear_sets()
-    return [trial(rng, sets[i % 2][0], VARIED, fault_group=None) for i in range(count)]
+    return [trial(rng, sets[i % 2][0], VARIED, fault_group=None, facts=facts)
+            for i in range(count)]  # fmt: skip
 
 
 def upper_bound(alarms: int, n: int, level: float = 0.95) -> float:
@@ -74,22 +76,29 @@ def is_right(t) -> bool:
     return t.outcome in RIGHT_WHEN_DAMAGED
 
 
-def reliability_table(trials, verdict: str) -> str:
-    chosen = [t for t in trials if (t.outcome in ("missed", "healthy")) == (verdict == "healthy")]
+def reliability_rows(stated: list[float], right: list[bool]) -> str:
+    """The reliability table of confidences ``stated`` against whether each was ``right``:
+    per bin of the stated value, n, the mean stated and the share right; and the expected
+    calibration error (the n-weighted mean of |mean stated − share right|)."""
     lines = [f"{'stated':>11s} {'n':>5s} {'mean stated':>12s} {'observed':>9s}"]
     gap = 0.0
     for low, high in itertools.pairwise(CONFIDENCE_BINS):
-        inside = [t for t in chosen if low <= t.named[2] < high]
+        inside = [i for i, c in enumerate(stated) if low <= c < high]
         if not inside:
             continue
-        stated = float(np.mean([t.named[2] for t in inside]))
-        observed = float(np.mean([is_right(t) for t in inside]))
-        gap += len(inside) * abs(stated - observed)
+        mean = float(np.mean([stated[i] for i in inside]))
+        observed = float(np.mean([right[i] for i in inside]))
+        gap += len(inside) * abs(mean - observed)
         label = f"{low:.2f}–{min(high, 1.0):.2f}"
-        lines.append(f"{label:>11s} {len(inside):5d} {stated:12.2f} {observed:9.2f}")
-    if chosen:
-        lines.append(f"expected calibration error {gap / len(chosen):.3f} over {len(chosen)}")
+        lines.append(f"{label:>11s} {len(inside):5d} {mean:12.2f} {observed:9.2f}")
+    if stated:
+        lines.append(f"expected calibration error {gap / len(stated):.3f} over {len(stated)}")
     return "\n".join(lines)
+
+
+def reliability_table(trials, verdict: str) -> str:
+    chosen = [t for t in trials if (t.outcome in ("missed", "healthy")) == (verdict == "healthy")]
+    return reliability_rows([t.named[2] for t in chosen], [is_right(t) for t in chosen])
 
 
 def main() -> None:

@@ -63,10 +63,10 @@ def gear_sets():
     return [(li, ("p1", "p2s", "p2r")), (simple, ("p",))]
 
 
-def run(per_class: int, seed: int, preprocess=None):
+def run(per_class: int, seed: int, preprocess=None, facts=None):
     """Per class: ``per_class`` damaged draws, alternating the two gear sets (li2017's
     groups in turn), and ``per_class`` healthy draws of the classes that change a
-    healthy record."""
+    healthy record (``facts``: what else to keep of each diagnosis, see ``trial``)."""
     rng = np.random.default_rng(seed)
     sets = gear_sets()
     trials = []
@@ -74,12 +74,13 @@ def run(per_class: int, seed: int, preprocess=None):
         for i in range(per_class):
             gs, groups = sets[i % 2]
             group = groups[(i // 2) % len(groups)]
-            trials.append(trial(rng, gs, record_class, fault_group=group, preprocess=preprocess))
+            trials.append(trial(rng, gs, record_class, fault_group=group, preprocess=preprocess,
+                                facts=facts))  # fmt: skip
         if record_class in HEALTHY_CLASSES:
             for i in range(per_class):
                 gs, _ = sets[i % 2]
                 trials.append(trial(rng, gs, record_class, fault_group=None,
-                                    preprocess=preprocess))  # fmt: skip
+                                    preprocess=preprocess, facts=facts))  # fmt: skip
     return trials
 
 

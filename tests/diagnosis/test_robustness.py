@@ -40,8 +40,9 @@ def test_gears_without_impulse_pairs_sharing_a_frequency_are_left_open(records, 
     result = diagnose(response.channel("rot_acc:r"), response.fs_hz, gearsets["paper"])
     found = result.features.candidates
     findings = []
-    member, score = _member(result.features, [found["s1"], found["s2"]], findings)
-    assert member is None and score == pytest.approx(0.5)
+    member = _member(result.features, [found["s1"], found["s2"]], findings)
+    # one of two gears: the raw statistic the step's score is calibrated from is 1/2
+    assert member is None and findings[-1].evidence == ("open", pytest.approx(0.5))
     assert "left open" in findings[-1].statement
 
 

@@ -638,6 +638,7 @@ class Trial:
     outcome: str
     named: tuple[str | None, str | None, float]  # the diagnosis' stage, gear, confidence
     params: RecordParameters = field(repr=False)
+    facts: dict = field(default_factory=dict, repr=False)  # ``facts(diagnosis)`` if asked
 
 
 def trial(
@@ -647,9 +648,13 @@ def trial(
     *,
     fault_group: str | None,
     preprocess=None,
+    facts=None,
 ) -> Trial:
     """Draw a record, diagnose it (``epicycle.diagnose`` with the gear set at the record's
-    mean speed, no tacho, no baseline; after ``preprocess(x, fs)`` if given) and score it."""
+    mean speed, no tacho, no baseline; after ``preprocess(x, fs)`` if given) and score it.
+
+    ``facts``, a function of the diagnosis returning a dict, says what else of it to keep
+    (the diagnosis itself holds the record: too much to keep for hundreds of draws)."""
     params = draw_parameters(rng, gearset, record_class, fault_group=fault_group)
     record = synthesize(params, gearset)
     x = record.x if preprocess is None else preprocess(record.x, record.fs_hz)
@@ -657,4 +662,5 @@ def trial(
     return Trial(
         gearset.name, record_class, fault_group, record.snr_total_db, record.snr_impulse_db,
         outcome(result, record), (result.stage, result.member, result.confidence), params,
+        {} if facts is None else facts(result),
     )  # fmt: skip

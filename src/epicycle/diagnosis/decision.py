@@ -49,6 +49,7 @@ import math
 import numpy as np
 
 from epicycle.diagnosis.candidates import Candidate
+from epicycle.diagnosis.confidence_table import CONFIDENCE_TABLE
 from epicycle.diagnosis.features import (
     DETECTION_HARMONIC_SHARE,
     INTERVAL_TOLERANCE_MESH_PERIODS,
@@ -60,7 +61,7 @@ from epicycle.diagnosis.features import (
 from epicycle.diagnosis.result import Diagnosis, Finding
 from epicycle.signal.impulses import ImpulsePairs
 
-__all__ = ["DETECTION_FRACTION", "decide"]
+__all__ = ["DETECTION_FRACTION", "calibrated", "decide"]
 
 DETECTION_FRACTION = 0.3
 KURTOSIS_SIGNIFICANCE = 10.0
@@ -75,6 +76,35 @@ INTERVAL_MATCH_SIGMAS = 3.0
 # What a planet's fault frequency alone says about which gear it is, when no other gear
 # shares it (the comb names the frequency, the impulse pairs only confirm).
 FREQUENCY_ONLY_SCORE = 0.7
+
+
+def calibrated(step: str, kind: str, statistic: float, table=CONFIDENCE_TABLE) -> float:
+    """The probability that what a deciding step asserts holds, from its raw statistic.
+
+    ``table`` maps (step, kind of evidence) to blocks (upper edge of the statistic,
+    probability, right, drawn) fitted on drawn records
+    (:mod:`epicycle.diagnosis.confidence_table`). A kind of evidence the draws never
+    produced keeps its raw statistic as its score.
+
+    >>> calibrated("member", "a kind never drawn", 0.7)
+    0.7
+    >>> calibrated("x", "y", 0.3, {("x", "y"): ((0.5, 0.1, 0, 8), (math.inf, 0.9, 8, 8))})
+    0.1
+    """
+    blocks = table.get((step, kind))
+    if not blocks:
+        return statistic
+    return next(block[1] for block in blocks if statistic < block[0] or block is blocks[-1])
+
+
+def _scored(step: str, kind: str, statistic: float) -> dict:
+    """A deciding finding's score and evidence (the keyword arguments of ``Finding``)."""
+    return {"score": calibrated(step, kind, statistic), "evidence": (kind, statistic)}
+
+
+def confidence_of(findings) -> float:
+    """The product of the deciding findings' scores (those with ``evidence``)."""
+    return math.prod(f.score for f in findings if f.evidence is not None)
 
 
 def _damage_score(comb: HarmonicComb) -> float:
@@ -149,6 +179,7 @@ def _healthy(
     """
     strongest = max(features.combs.values(), key=_damage_score)
     score = _damage_score(strongest)
+    scored = _scored("healthy", "gate" if gate_decided else "combs", 1.0 - score)
     would_count = _detected(strongest, base.get(strongest.member))
     needs = (
         f"damage needs at least {DETECTION_HARMONIC_SHARE:.0%} of the usable harmonics and "
@@ -165,7 +196,7 @@ def _healthy(
                 else "it does not count as damage either, which agrees"
             )
             + f"; its damage score {score:.2f} leaves the verdict at confidence "
-            f"{1.0 - score:.2f}"
+            f"{scored['score']:.2f}"
         )
         supports: bool = not would_count
     else:
@@ -174,8 +205,8 @@ def _healthy(
             f"in the envelope: the strongest comb, {_comb_words(strongest)} ({needs})"
         )
         supports = True
-    findings.append(Finding("damage", statement, supports=supports, score=1.0 - score))
-    confidence = 1.0 - score
+    findings.append(Finding("damage", statement, supports=supports, **scored))
+    confidence = confidence_of(findings)
     hidden = _hidden_combs(features) if not gate_decided else []
     if hidden:
         confidence = min(confidence, HIDDEN_COMB_CONFIDENCE)
@@ -285,7 +316,7 @@ def decide(
             f"{' and '.join(c.member for c in group)}, holding {100 * comb.fraction:.1f} % "
             f"of the envelope's line power{gain}",
             supports=True,
-            score=detect_score,
+            **_scored("damage", "comb", detect_score),
         )
     )
     others = [c for c in detected if c not in group and not set(c.stages) & set(best.stages)]
@@ -295,6 +326,9 @@ def decide(
         stage_score = max(0.0, 1.0 - rival / detect_score)
     stages = sorted({s for c in group for s in c.stages})
     stage = stages[0] if len(stages) == 1 else None
+    sideband_findings: list[Finding] = []
+    sideband_factor = _sideband_evidence(features, group, baseline, sideband_findings)
+    sideband_kind = {True: "sidebands back it", None: "no sidebands", False: "sidebands against"}
     findings.append(
         Finding(
             "stage",
@@ -307,12 +341,15 @@ def decide(
                 else ""
             ),
             supports=not others,
-            score=stage_score,
+            **_scored(
+                "stage",
+                sideband_kind[sideband_findings[0].supports],
+                stage_score * sideband_factor,
+            ),
         )
     )
-
-    stage_score *= _sideband_evidence(features, group, baseline, findings)
-    member, member_score = _member(features, group, findings)
+    findings.extend(sideband_findings)
+    member = _member(features, group, findings)
     if member is not None:
         chosen = features.candidates[member]
         stage = chosen.stages[0] if len(chosen.stages) == 1 else None
@@ -321,7 +358,7 @@ def decide(
         verdict="damaged",
         stage=stage,
         member=member,
-        confidence=detect_score * stage_score * member_score,
+        confidence=confidence_of(findings),
         findings=tuple(findings),
         features=features,
         pairs=pairs,
@@ -413,9 +450,7 @@ def _unmeasurable(planets: list[Candidate]) -> str:
     )
 
 
-def _member(
-    features: Features, group: list[Candidate], findings: list[Finding]
-) -> tuple[str | None, float]:
+def _member(features: Features, group: list[Candidate], findings: list[Finding]) -> str | None:
     """Which gear of a group with one fault frequency: by the impulse-pair interval.
 
     The interval is only needed, and only trusted to *name* a gear, when several gears
@@ -433,7 +468,7 @@ def _member(
     planets = [c for c in group if c.kind == "planet"]
     pairs, note = _group_pairs(features, group)
     if len(group) == 1 and not planets:
-        return group[0].member, 1.0
+        return group[0].member
     if not planets:
         findings.append(
             Finding(
@@ -441,10 +476,10 @@ def _member(
                 f"{', '.join(c.member for c in group)} share the fault frequency and make no "
                 "impulse pairs to tell them apart: the gear is left open",
                 supports=False,
-                score=1.0 / len(group),
+                **_scored("member", "open", 1.0 / len(group)),
             )
         )
-        return None, 1.0 / len(group)
+        return None
     too_short = _unmeasurable(planets)
     if pairs is not None and too_short:
         pairs, note = None, too_short
@@ -464,20 +499,20 @@ def _member(
                     f"{group[0].member} is the only gear with this fault frequency and is named "
                     f"from it alone; no impulse pairs to confirm it: {note}",
                     supports=False,
-                    score=FREQUENCY_ONLY_SCORE,
+                    **_scored("member", "frequency", FREQUENCY_ONLY_SCORE),
                 )
             )
-            return group[0].member, FREQUENCY_ONLY_SCORE
+            return group[0].member
         findings.append(
             Finding(
                 "member",
                 f"{', '.join(c.member for c in group)} share the fault frequency and no "
                 f"impulse pairs were found to tell them apart ({note}): the gear is left open",
                 supports=False,
-                score=1.0 / len(group),
+                **_scored("member", "open", 1.0 / len(group)),
             )
         )
-        return None, 1.0 / len(group)
+        return None
     likelihood = _interval_likelihoods(pairs, planets)
     member = max(likelihood, key=likelihood.__getitem__)
     total = sum(likelihood.values())
@@ -512,8 +547,13 @@ def _member(
                 "with this fault frequency and is named from it alone (the mismatch speaks "
                 "against the interval measurement, not against the gear)"
             )
-        findings.append(Finding("member", measured + verdict, supports=matched, score=score))
-        return member, score
+        kind = "frequency and interval" if matched else "frequency"
+        findings.append(
+            Finding(
+                "member", measured + verdict, supports=matched, **_scored("member", kind, score)
+            )
+        )
+        return member
     score = (fit / total if total > 0 else 0.0) * agreement
     if not matched:
         findings.append(
@@ -522,9 +562,11 @@ def _member(
                 measured + f" — the interval matches none of them within "
                 f"{INTERVAL_MATCH_SIGMAS:g} σ: the gear is left open",
                 supports=False,
-                score=1.0 / len(group),
+                **_scored("member", "open", 1.0 / len(group)),
             )
         )
-        return None, 1.0 / len(group)
-    findings.append(Finding("member", measured, supports=True, score=min(1.0, score)))
-    return member, min(1.0, score)
+        return None
+    findings.append(
+        Finding("member", measured, supports=True, **_scored("member", "interval", min(1.0, score)))
+    )
+    return member

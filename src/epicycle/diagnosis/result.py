@@ -27,20 +27,26 @@ class Finding:
 
     ``supports`` is true when the finding backs the verdict, false when it speaks against
     it, and ``None`` when it says nothing either way (e.g. sidebands lost in noise).
+    ``evidence`` is, for a deciding step, the kind of evidence and the raw statistic its
+    ``score`` was calibrated from (see :mod:`epicycle.diagnosis.decision`), else ``None``.
     """
 
     step: str
     statement: str
     supports: bool | None
     score: float
+    evidence: tuple[str, float] | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out: dict[str, Any] = {
             "step": self.step,
             "statement": self.statement,
             "supports": self.supports,
             "score": round(self.score, 4),
         }
+        if self.evidence is not None:
+            out["evidence"] = {"kind": self.evidence[0], "statistic": round(self.evidence[1], 4)}
+        return out
 
 
 @dataclass(frozen=True)
