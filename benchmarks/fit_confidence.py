@@ -71,6 +71,13 @@ def evidence_facts(diagnosis) -> dict:
         ],
         "caps": [f.score for f in diagnosis.findings if f.step == "healthy lines"],
         "stages": {m: list(c.stages) for m, c in diagnosis.features.candidates.items()},
+        # for looking into what else could tell a miss from a healthy record
+        "kurtosis_sigmas": diagnosis.features.kurtosis_significance,
+        "combs": {
+            m: [c.score, c.n_counted, c.n_usable, int(c.present.sum()), c.fraction]
+            for m, c in diagnosis.features.combs.items()
+        },
+        "bands_tried": [score for _, score in diagnosis.features.bands_tried],
     }
 
 
@@ -206,16 +213,13 @@ CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, int, int], ...
     subprocess.run([str(ruff), "format", "-q", str(TABLE)], check=False)
 
 
-def draws_at(seed: int, args) -> list[dict]:
-    cache = (
-        None
-        if args.draws is None
-        else args.draws / f"draws-{seed}-{args.per_class}-{args.healthy}.json"
-    )
+def draws_at(seed: int, per_class: int, healthy: int, folder: Path | None) -> list[dict]:
+    """The draws at ``seed`` (from ``folder`` when they were kept there)."""
+    cache = None if folder is None else folder / f"draws-{seed}-{per_class}-{healthy}.json"
     if cache is not None and cache.exists():
         return json.loads(cache.read_text())
     start = time.perf_counter()
-    draws = collect(args.per_class, args.healthy, seed)
+    draws = collect(per_class, healthy, seed)
     print(f"seed {seed}: {len(draws)} draws in {time.perf_counter() - start:.0f} s", flush=True)
     if cache is not None:
         cache.parent.mkdir(parents=True, exist_ok=True)
@@ -229,19 +233,24 @@ def main() -> None:
     parser.add_argument("--healthy", type=int, default=200)
     parser.add_argument("--fit-seed", type=int, default=12)
     parser.add_argument("--check-seed", type=int, default=13)
+    parser.add_argument("--check-per-class", type=int, help="(default: --per-class)")
+    parser.add_argument("--check-healthy", type=int, help="(default: --healthy)")
     parser.add_argument("--draws", type=Path, help="a folder to keep the draws in (and reuse)")
     parser.add_argument("--only", choices=("fit", "check"), help="only draw one seed's records")
     parser.add_argument("--no-write", action="store_true", help="do not write the table")
     args = parser.parse_args()
     print(describe())
+    check = (args.check_seed, args.check_per_class or args.per_class,
+             args.check_healthy or args.healthy, args.draws)  # fmt: skip
     if args.only:
-        draws_at(args.fit_seed if args.only == "fit" else args.check_seed, args)
+        draws_at(*((args.fit_seed, args.per_class, args.healthy, args.draws)
+                   if args.only == "fit" else check))  # fmt: skip
         return
-    fitted = draws_at(args.fit_seed, args)
+    fitted = draws_at(args.fit_seed, args.per_class, args.healthy, args.draws)
     table = fit(fitted)
     if not args.no_write:
         write_table(table, args, len(fitted))
-    checked = draws_at(args.check_seed, args)
+    checked = draws_at(*check)
     for (step, kind), value in table.items():
         print(
             f"{step} / {kind}: " + "; ".join(f"< {u:g}: {p:.3f} ({r}/{n})" for u, p, r, n in value)

@@ -12,7 +12,12 @@ import dataclasses
 import pytest
 
 import epicycle
-from epicycle.diagnosis.decision import FREQUENCY_ONLY_SCORE, KURTOSIS_SIGNIFICANCE, decide
+from epicycle.diagnosis.decision import (
+    FREQUENCY_ONLY_SCORE,
+    KURTOSIS_SIGNIFICANCE,
+    calibrated,
+    decide,
+)
 from epicycle.diagnosis.features import extract_features, shortest_pair_interval_s
 from epicycle.signal.impulses import ImpulsePairs
 
@@ -84,11 +89,16 @@ def test_a_lone_planet_is_named_from_its_frequency_whatever_the_pairs_say(
     right = decide(_with_pairs(carrier_features, _pairs(carrier_features, expected)), peer_600)
     assert none.member == wrong.member == right.member == "p"
     assert none.stage == wrong.stage == right.stage == "1"
-    # a mismatching interval costs what no interval costs, a matching one confirms
-    assert _member_finding(none).score == _member_finding(wrong).score == FREQUENCY_ONLY_SCORE
+    # a mismatching interval costs what no interval costs, a matching one confirms: the
+    # evidence is the frequency alone for both, the frequency and the interval (raw
+    # statistic 1) for the match; each score is the calibrated probability of its evidence
+    frequency_only = ("frequency", FREQUENCY_ONLY_SCORE)
+    assert _member_finding(none).evidence == _member_finding(wrong).evidence == frequency_only
+    assert _member_finding(none).score == calibrated("member", *frequency_only)
     assert wrong.confidence == pytest.approx(none.confidence)
-    assert _member_finding(right).score == pytest.approx(1.0)
-    assert right.confidence > none.confidence
+    kind, statistic = _member_finding(right).evidence
+    assert (kind, statistic) == ("frequency and interval", pytest.approx(1.0))
+    assert _member_finding(right).score == calibrated("member", kind, statistic)
     assert "named from it alone" in _member_finding(wrong).statement
     assert _member_finding(wrong).supports is False and _member_finding(right).supports is True
 
@@ -103,7 +113,7 @@ def test_a_strike_length_expected_interval_is_not_measured(peer_600, carrier_fea
     )
     d = decide(_with_pairs(features, _pairs(features, short.impulse_interval_s)), peer_600)
     finding = _member_finding(d)
-    assert d.member == "p" and finding.score == FREQUENCY_ONLY_SCORE
+    assert d.member == "p" and finding.evidence == ("frequency", FREQUENCY_ONLY_SCORE)
     assert "within one strike" in finding.statement
 
 
@@ -122,8 +132,13 @@ def test_the_gate_says_it_decided_and_the_confidence_follows(peer_600, carrier_f
     assert "gate decided" in damage.statement and "contradicts the verdict" in damage.statement
     assert damage.supports is False
     assert "no fault characteristic frequency" not in damage.statement
-    # the confidence is the contradicting comb's: low, and equal to the finding's score
-    assert d.confidence == pytest.approx(damage.score) and d.confidence < 0.2
+    # the confidence is the damage finding's score, calibrated from one minus the
+    # contradicting comb's damage score: a small margin, and no more than a record with no
+    # comb at all would get
+    strongest = max(c.score for c in features.combs.values())
+    assert damage.evidence == ("gate", pytest.approx(1.0 - strongest)) and strongest > 0.8
+    assert d.confidence == pytest.approx(damage.score)
+    assert d.confidence <= calibrated("healthy", "gate", 1.0)
     assert f"confidence {d.confidence:.2f}" in damage.statement
 
 

@@ -36,10 +36,21 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    but does not remove the name (see :func:`_member`). Intervals shorter than one strike
    (the contact duration plus the tolerance) are never measured.
 
-The confidence is the product of the three steps' scores (each in 0…1); for a healthy
-verdict it is one minus the strongest candidate's damage score, and the findings say
-which step decided: the impulsiveness gate (a comb that would count as damage is then
-reported as contradicting the verdict) or the combs.
+**The confidence.** Each deciding step measures a raw statistic (the comb's damage score;
+one minus the rival stage's share, times 0.6 when the sidebands point elsewhere; the
+interval's likelihood share, or ``FREQUENCY_ONLY_SCORE`` for a planet named by its
+frequency; for a healthy verdict one minus the strongest candidate's damage score) and
+says what kind of evidence it is (``Finding.evidence``). Its score is the probability,
+measured on drawn records of the independent gearbox model, that what the step asserts
+holds given that evidence: the record is damaged (or healthy), given that, the stage is not
+a wrong one, given that, the gear is not (:func:`calibrated`, the table of
+:mod:`epicycle.diagnosis.confidence_table`, fitted by ``benchmarks/fit_confidence.py``).
+The confidence is the product of the deciding steps' scores, so by the chain rule the
+probability that nothing the diagnosis names is wrong, and never above any one of them. It
+is relative to the draws' mix of damaged and healthy records and of conditions (see
+docs/diagnosis.md). The findings say which step decided a healthy verdict: the
+impulsiveness gate (a comb that would count as damage is then reported as contradicting
+the verdict) or the combs.
 """
 
 from __future__ import annotations

@@ -1,0 +1,44 @@
+"""The calibration table of the confidence (``diagnosis/confidence_table.py``) is what
+``benchmarks/fit_confidence.py`` says it is: per step and kind of evidence, blocks of the
+raw statistic whose probability rises with it, each the posterior mean (right + 1) /
+(drawn + 2) of its draws."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from epicycle.diagnosis.confidence_table import CONFIDENCE_TABLE
+from epicycle.diagnosis.decision import calibrated
+
+KINDS = {
+    "healthy": {"gate", "combs"},
+    "damage": {"comb"},
+    "stage": {"sidebands back it", "no sidebands", "sidebands against"},
+    "member": {"frequency", "frequency and interval", "interval", "open"},
+}
+
+
+@pytest.mark.parametrize("key", sorted(CONFIDENCE_TABLE))
+def test_each_block_is_the_posterior_mean_of_its_draws_and_rises_with_the_statistic(key):
+    step, kind = key
+    assert kind in KINDS[step]
+    blocks = CONFIDENCE_TABLE[key]
+    uppers = [b[0] for b in blocks]
+    probabilities = [b[1] for b in blocks]
+    assert uppers == sorted(set(uppers)) and math.isinf(uppers[-1])
+    assert probabilities == sorted(set(probabilities))
+    for _, probability, right, drawn in blocks:
+        assert 0 <= right <= drawn and drawn > 0
+        assert probability == pytest.approx((right + 1) / (drawn + 2), abs=5e-5)
+
+
+@pytest.mark.parametrize("key", sorted(CONFIDENCE_TABLE))
+def test_a_statistic_gets_the_probability_of_its_block(key):
+    blocks = CONFIDENCE_TABLE[key]
+    lower = -math.inf
+    for upper, probability, *_ in blocks:
+        inside = upper - 1e-6 if math.isfinite(upper) else lower + 1.0
+        assert calibrated(*key, inside) == probability
+        lower = upper
