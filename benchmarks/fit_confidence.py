@@ -5,8 +5,8 @@ Each deciding step of the diagnosis (``epicycle.diagnosis.decision``) states a r
 and the kind of evidence it comes from (``Finding.evidence``); its score is the probability,
 measured on drawn records, that what the step asserts holds given that statistic:
 
-- ``healthy`` (a healthy verdict; kinds ``gate``, ``combs``): the record is healthy, given
-  one minus the strongest comb's damage score;
+- ``healthy`` (a healthy verdict; kinds ``gate``, ``combs``, ``combs, strongly
+  impulsive``): the record is healthy, given one minus the strongest comb's damage score;
 - ``damage`` (a damaged verdict): the record is damaged, given the comb's damage score;
 - ``stage``: the stage is not a wrong one, given that the record is damaged (kinds: what
   the sidebands said);
@@ -15,9 +15,10 @@ measured on drawn records, that what the step asserts holds given that statistic
 
 So the confidence, their product, is the probability that nothing the diagnosis names is
 wrong (the chain rule). Per step and kind, the draws are binned by the statistic, bins
-that are not increasing in their rate are pooled (pool-adjacent-violators, ties pooled too),
-and each block's probability is (right + 1) / (drawn + 2), the posterior mean under a
-uniform prior (so that a block of 50 right in 50 says 0.98, not 1).
+that do not rise in their share right or in their probability are pooled
+(pool-adjacent-violators, ties pooled too), and each block's probability is
+(right + 1) / (drawn + 2), the posterior mean under a uniform prior (so that a block of 50
+right in 50 says 0.98, not 1).
 
 The draws are those of ``bench_calibration.py`` (the 8 classes of
 ``bench_independent_records.py``, its 5 healthy classes, and ``VARIED`` healthy records), at
@@ -125,11 +126,14 @@ def blocks(statistics: list[float], rights: list[bool]) -> tuple[tuple, ...]:
     def probability(b) -> float:
         return (b[1] + 1) / (b[2] + 2)
 
+    def not_rising(a, b) -> bool:  # in the share right or in the probability
+        return a[1] / a[2] >= b[1] / b[2] or probability(a) >= probability(b)
+
     merged = True
     while merged:
         merged = False
         for i in range(len(bins) - 1):
-            if probability(bins[i]) >= probability(bins[i + 1]):
+            if not_rising(bins[i], bins[i + 1]):
                 upper = bins[i + 1][0]
                 bins[i : i + 2] = [
                     [upper, bins[i][1] + bins[i + 1][1], bins[i][2] + bins[i + 1][2]]

@@ -13,7 +13,7 @@ from epicycle.diagnosis.confidence_table import CONFIDENCE_TABLE
 from epicycle.diagnosis.decision import calibrated
 
 KINDS = {
-    "healthy": {"gate", "combs"},
+    "healthy": {"gate", "combs", "combs, strongly impulsive"},
     "damage": {"comb"},
     "stage": {"sidebands back it", "no sidebands", "sidebands against"},
     "member": {"frequency", "frequency and interval", "interval", "open"},

@@ -77,6 +77,11 @@ __all__ = ["DETECTION_FRACTION", "calibrated", "decide"]
 DETECTION_FRACTION = 0.3
 KURTOSIS_SIGNIFICANCE = 10.0
 HIDDEN_COMB_CONFIDENCE = 0.5
+# A healthy verdict of the combs on a record this impulsive (kurtogram maximum in σ of
+# Gaussian noise's) is its own kind of evidence: something struck that no comb explains. On
+# the calibration's fit draws (seed 12) 20 % of such verdicts were misses against 7 % below
+# (25 % and 8 % on the check seed); a decade of the gate's 10.
+STRONGLY_IMPULSIVE_SIGMAS = 100.0
 BASELINE_GAIN = 2.0
 # Sideband energy over the local floor that counts as present: noise alone gives about
 # +5 dB (each line is the largest of a few bins measured against a median).
@@ -190,7 +195,13 @@ def _healthy(
     """
     strongest = max(features.combs.values(), key=_damage_score)
     score = _damage_score(strongest)
-    scored = _scored("healthy", "gate" if gate_decided else "combs", 1.0 - score)
+    if gate_decided:
+        kind = "gate"
+    elif features.kurtosis_significance < STRONGLY_IMPULSIVE_SIGMAS:
+        kind = "combs"
+    else:
+        kind = "combs, strongly impulsive"
+    scored = _scored("healthy", kind, 1.0 - score)
     would_count = _detected(strongest, base.get(strongest.member))
     needs = (
         f"damage needs at least {DETECTION_HARMONIC_SHARE:.0%} of the usable harmonics and "
