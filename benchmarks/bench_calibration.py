@@ -13,7 +13,8 @@ Then the damaged and healthy draws of ``bench_independent_records.py`` (same see
 are pooled with these, and the confidence the diagnosis states is set against how often it
 is right (a reliability table): a damaged verdict is right when everything it names (stage,
 gear) is the damaged one's; a healthy verdict when the record is healthy (which depends on
-the share of damaged records in the mix, stated with the table).
+the share of damaged records in the mix, stated with the table). The confidence's
+calibration table is fitted on these draws by ``fit_confidence.py``.
 
     python benchmarks/bench_calibration.py                    # 300 healthy + 40 per class
     python benchmarks/bench_calibration.py --healthy 100 --per-class 10 --seed 5

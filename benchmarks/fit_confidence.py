@@ -109,38 +109,35 @@ def step_rights(draw: dict) -> dict[str, bool | None]:
 
 
 def blocks(statistics: list[float], rights: list[bool]) -> tuple[tuple, ...]:
-    """Blocks (upper edge, probability, right, drawn) increasing in probability (see the
-    module docstring)."""
+    """Blocks (lower edge, upper edge, probability, right, drawn) rising in probability
+    (see the module docstring); the first block starts at the lowest bin drawn."""
     uppers = [*EDGES[1:-1], math.inf]
-    bins = []  # [upper, right, drawn], empty bins given to the bin before (or after) them
+    bins = []  # [lower, upper, right, drawn], an empty bin given to the bin before it
     for low, high in zip(EDGES[:-1], uppers, strict=True):
         inside = [r for s, r in zip(statistics, rights, strict=True) if low <= s < high]
         if inside:
-            bins.append([high, sum(inside), len(inside)])
+            bins.append([low, high, sum(inside), len(inside)])
         elif bins:
-            bins[-1][0] = high
+            bins[-1][1] = high
     if not bins:
         return ()
-    bins[-1][0] = math.inf
 
     def probability(b) -> float:
-        return (b[1] + 1) / (b[2] + 2)
+        return (b[2] + 1) / (b[3] + 2)
 
     def not_rising(a, b) -> bool:  # in the share right or in the probability
-        return a[1] / a[2] >= b[1] / b[2] or probability(a) >= probability(b)
+        return a[2] / a[3] >= b[2] / b[3] or probability(a) >= probability(b)
 
     merged = True
     while merged:
         merged = False
         for i in range(len(bins) - 1):
             if not_rising(bins[i], bins[i + 1]):
-                upper = bins[i + 1][0]
-                bins[i : i + 2] = [
-                    [upper, bins[i][1] + bins[i + 1][1], bins[i][2] + bins[i + 1][2]]
-                ]
+                a, b = bins[i], bins[i + 1]
+                bins[i : i + 2] = [[a[0], b[1], a[2] + b[2], a[3] + b[3]]]
                 merged = True
                 break
-    return tuple((b[0], round(probability(b), 4), b[1], b[2]) for b in bins)
+    return tuple((b[0], b[1], round(probability(b), 4), b[2], b[3]) for b in bins)
 
 
 def fit(draws: list[dict]) -> dict:
@@ -186,10 +183,10 @@ def write_table(table: dict, args, n_fit: int) -> None:
     rows = []
     for (step, kind), value in table.items():
         rows.append(f"    ({step!r}, {kind!r}): (")
-        for upper, probability, right, drawn in value:
+        for lower, upper, probability, right, drawn in value:
             rows.append(
-                f"        ({'math.inf' if math.isinf(upper) else upper}, {probability}, "
-                f"{right}, {drawn}),"
+                f"        ({lower}, {'math.inf' if math.isinf(upper) else upper}, "
+                f"{probability}, {right}, {drawn}),"
             )
         rows.append("    ),")
     text = f'''"""The calibration of the diagnosis' confidence, fitted on drawn records.
@@ -201,14 +198,15 @@ each of its 8 classes (seed {args.fit_seed}), {args.per_class} healthy records o
 classes that change a healthy record, and {args.healthy} healthy ``VARIED`` records (seed
 {args.fit_seed + 1000}), li2017 and the simple planetary set alternating; see docs/diagnosis.md.
 
-``CONFIDENCE_TABLE[step, kind]`` are blocks (upper edge of the step's raw statistic,
-probability that what the step asserts holds, right, drawn): a statistic below a block's
-upper edge (and not below the one before) gets its probability, (right + 1) / (drawn + 2).
+``CONFIDENCE_TABLE[step, kind]`` are blocks (lower and upper edge of the step's raw
+statistic, probability that what the step asserts holds, right, drawn): a statistic in a
+block gets its probability, (right + 1) / (drawn + 2); one below the first block (lower
+than any drawn) keeps its raw value if that is lower; the last block reaches beyond 1.
 """
 
 import math
 
-CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, int, int], ...]] = {{
+CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, float, int, int], ...]] = {{
 {chr(10).join(rows)}
 }}
 '''
@@ -257,7 +255,8 @@ def main() -> None:
     checked = draws_at(*check)
     for (step, kind), value in table.items():
         print(
-            f"{step} / {kind}: " + "; ".join(f"< {u:g}: {p:.3f} ({r}/{n})" for u, p, r, n in value)
+            f"{step} / {kind}: "
+            + "; ".join(f"{lo:g}–{u:g}: {p:.3f} ({r}/{n})" for lo, u, p, r, n in value)
         )
     for seed, draws in ((args.fit_seed, fitted), (args.check_seed, checked)):
         print()

@@ -7,30 +7,31 @@ each of its 8 classes (seed 12), 24 healthy records of each of its 5
 classes that change a healthy record, and 120 healthy ``VARIED`` records (seed
 1012), li2017 and the simple planetary set alternating; see docs/diagnosis.md.
 
-``CONFIDENCE_TABLE[step, kind]`` are blocks (upper edge of the step's raw statistic,
-probability that what the step asserts holds, right, drawn): a statistic below a block's
-upper edge (and not below the one before) gets its probability, (right + 1) / (drawn + 2).
+``CONFIDENCE_TABLE[step, kind]`` are blocks (lower and upper edge of the step's raw
+statistic, probability that what the step asserts holds, right, drawn): a statistic in a
+block gets its probability, (right + 1) / (drawn + 2); one below the first block (lower
+than any drawn) keeps its raw value if that is lower; the last block reaches beyond 1.
 """
 
 import math
 
-CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, int, int], ...]] = {
-    ("damage", "comb"): ((math.inf, 0.9939, 162, 162),),
+CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, float, int, int], ...]] = {
+    ("damage", "comb"): ((0.3, math.inf, 0.9939, 162, 162),),
     ("healthy", "combs"): (
-        (0.7, 0.25, 0, 2),
-        (0.9, 0.6429, 8, 12),
-        (math.inf, 0.9563, 152, 158),
+        (0.6, 0.7, 0.25, 0, 2),
+        (0.7, 0.9, 0.6429, 8, 12),
+        (0.9, math.inf, 0.9563, 152, 158),
     ),
     ("healthy", "combs, strongly impulsive"): (
-        (0.98, 0.0909, 0, 9),
-        (math.inf, 0.8816, 66, 74),
+        (0.5, 0.98, 0.0909, 0, 9),
+        (0.98, math.inf, 0.8816, 66, 74),
     ),
-    ("healthy", "gate"): ((math.inf, 0.8824, 14, 15),),
-    ("member", "frequency"): ((math.inf, 0.9091, 9, 9),),
-    ("member", "frequency and interval"): ((math.inf, 0.9898, 96, 96),),
-    ("member", "interval"): ((math.inf, 0.9825, 55, 55),),
-    ("member", "open"): ((math.inf, 0.75, 2, 2),),
-    ("stage", "no sidebands"): ((math.inf, 0.9722, 34, 34),),
-    ("stage", "sidebands against"): ((math.inf, 0.9412, 15, 15),),
-    ("stage", "sidebands back it"): ((math.inf, 0.9913, 113, 113),),
+    ("healthy", "gate"): ((0.98, math.inf, 0.8824, 14, 15),),
+    ("member", "frequency"): ((0.7, math.inf, 0.9091, 9, 9),),
+    ("member", "frequency and interval"): ((0.98, math.inf, 0.9898, 96, 96),),
+    ("member", "interval"): ((0.98, math.inf, 0.9825, 55, 55),),
+    ("member", "open"): ((0.5, math.inf, 0.75, 2, 2),),
+    ("stage", "no sidebands"): ((0.98, math.inf, 0.9722, 34, 34),),
+    ("stage", "sidebands against"): ((0.6, math.inf, 0.9412, 15, 15),),
+    ("stage", "sidebands back it"): ((0.98, math.inf, 0.9913, 113, 113),),
 }

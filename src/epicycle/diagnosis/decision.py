@@ -97,20 +97,24 @@ FREQUENCY_ONLY_SCORE = 0.7
 def calibrated(step: str, kind: str, statistic: float, table=CONFIDENCE_TABLE) -> float:
     """The probability that what a deciding step asserts holds, from its raw statistic.
 
-    ``table`` maps (step, kind of evidence) to blocks (upper edge of the statistic,
-    probability, right, drawn) fitted on drawn records
-    (:mod:`epicycle.diagnosis.confidence_table`). A kind of evidence the draws never
-    produced keeps its raw statistic as its score.
+    ``table`` maps (step, kind of evidence) to blocks (lower and upper edge of the
+    statistic, probability, right, drawn) fitted on drawn records
+    (:mod:`epicycle.diagnosis.confidence_table`). The draws say nothing beyond what they
+    drew: a kind of evidence they never produced keeps its raw statistic as its score, and
+    a statistic below every one drawn keeps it when it is lower than the first block's.
 
-    >>> calibrated("member", "a kind never drawn", 0.7)
-    0.7
-    >>> calibrated("x", "y", 0.3, {("x", "y"): ((0.5, 0.1, 0, 8), (math.inf, 0.9, 8, 8))})
-    0.1
+    >>> table = {("x", "y"): ((0.2, 0.5, 0.1, 0, 8), (0.5, math.inf, 0.9, 8, 8))}
+    >>> calibrated("x", "y", 0.3, table), calibrated("x", "y", 0.7, table)
+    (0.1, 0.9)
+    >>> calibrated("x", "y", 0.05, table), calibrated("x", "a kind never drawn", 0.7, table)
+    (0.05, 0.7)
     """
     blocks = table.get((step, kind))
     if not blocks:
         return statistic
-    return next(block[1] for block in blocks if statistic < block[0] or block is blocks[-1])
+    if statistic < blocks[0][0]:
+        return min(statistic, blocks[0][2])
+    return next(block[2] for block in blocks if statistic < block[1] or block is blocks[-1])
 
 
 def _scored(step: str, kind: str, statistic: float) -> dict:
