@@ -122,7 +122,7 @@ def _scored(step: str, kind: str, statistic: float) -> dict:
     return {"score": calibrated(step, kind, statistic), "evidence": (kind, statistic)}
 
 
-def confidence_of(findings) -> float:
+def _confidence_of(findings) -> float:
     """The product of the deciding findings' scores (those with ``evidence``)."""
     return math.prod(f.score for f in findings if f.evidence is not None)
 
@@ -232,7 +232,7 @@ def _healthy(
         )
         supports = True
     findings.append(Finding("damage", statement, supports=supports, **scored))
-    confidence = confidence_of(findings)
+    confidence = _confidence_of(findings)
     hidden = _hidden_combs(features) if not gate_decided else []
     if hidden:
         confidence = min(confidence, HIDDEN_COMB_CONFIDENCE)
@@ -384,7 +384,7 @@ def decide(
         verdict="damaged",
         stage=stage,
         member=member,
-        confidence=confidence_of(findings),
+        confidence=_confidence_of(findings),
         findings=tuple(findings),
         features=features,
         pairs=pairs,
