@@ -16,22 +16,22 @@ than any drawn) keeps its raw value if that is lower; the last block reaches bey
 import math
 
 CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, float, int, int], ...]] = {
-    ("damage", "comb"): ((0.3, math.inf, 0.9939, 162, 162),),
+    ("damage", "comb"): ((0.3, math.inf, 0.994, 165, 165),),
     ("healthy", "combs"): (
-        (0.6, 0.7, 0.25, 0, 2),
-        (0.7, 0.9, 0.6429, 8, 12),
-        (0.9, math.inf, 0.9563, 152, 158),
+        (0.6, 0.8, 0.2, 0, 3),
+        (0.8, 0.9, 0.6364, 6, 9),
+        (0.9, math.inf, 0.9524, 159, 166),
     ),
     ("healthy", "combs, strongly impulsive"): (
-        (0.5, 0.98, 0.0909, 0, 9),
-        (0.98, math.inf, 0.8816, 66, 74),
+        (0.5, 0.98, 0.1111, 0, 7),
+        (0.98, math.inf, 0.8933, 66, 73),
     ),
-    ("healthy", "gate"): ((0.98, math.inf, 0.8824, 14, 15),),
-    ("member", "frequency"): ((0.7, math.inf, 0.9, 8, 8),),
-    ("member", "frequency and interval"): ((0.98, math.inf, 0.9899, 97, 97),),
-    ("member", "interval"): ((0.98, math.inf, 0.9825, 55, 55),),
+    ("healthy", "gate"): ((0.98, math.inf, 0.9091, 9, 9),),
+    ("member", "frequency"): ((0.7, math.inf, 0.8889, 7, 7),),
+    ("member", "frequency and interval"): ((0.98, math.inf, 0.9902, 100, 100),),
+    ("member", "interval"): ((0.98, math.inf, 0.9828, 56, 56),),
     ("member", "open"): ((0.5, math.inf, 0.75, 2, 2),),
-    ("stage", "no sidebands"): ((0.98, math.inf, 0.9722, 34, 34),),
-    ("stage", "sidebands against"): ((0.6, math.inf, 0.9412, 15, 15),),
-    ("stage", "sidebands back it"): ((0.98, math.inf, 0.9913, 113, 113),),
+    ("stage", "no sidebands"): ((0.98, math.inf, 0.9737, 36, 36),),
+    ("stage", "sidebands against"): ((0.6, math.inf, 0.9333, 13, 13),),
+    ("stage", "sidebands back it"): ((0.98, math.inf, 0.9915, 116, 116),),
 }

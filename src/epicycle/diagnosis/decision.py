@@ -79,8 +79,8 @@ KURTOSIS_SIGNIFICANCE = 10.0
 HIDDEN_COMB_CONFIDENCE = 0.5
 # A healthy verdict of the combs on a record this impulsive (kurtogram maximum in σ of
 # Gaussian noise's) is its own kind of evidence: something struck that no comb explains. On
-# the calibration's fit draws (seed 12) 20 % of such verdicts were misses against 7 % below
-# (25 % and 8 % on the check seed); a decade of the gate's 10.
+# the calibration's fit draws (seed 12) 18 % of such verdicts were misses against 7 % below
+# (20 % and 7 % on the check seed); a decade of the gate's 10.
 STRONGLY_IMPULSIVE_SIGMAS = 100.0
 BASELINE_GAIN = 2.0
 # Sideband energy over the local floor that counts as present: noise alone gives about
