@@ -16,7 +16,7 @@ KINDS = {
     "healthy": {"gate", "combs", "combs, strongly impulsive"},
     "damage": {"comb"},
     "stage": {"sidebands back it", "no sidebands", "sidebands against"},
-    "member": {"frequency", "frequency and interval", "interval", "open"},
+    "member": {"frequency", "frequency and interval", "interval", "open", "sidebands"},
 }
 
 
