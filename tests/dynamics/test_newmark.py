@@ -1,4 +1,5 @@
-"""The compiled run: divergence is caught."""
+"""The compiled run: divergence is caught, the step's told from the model's
+(tests/dynamics/test_stability.py)."""
 
 from __future__ import annotations
 
@@ -23,5 +24,8 @@ def test_a_diverging_run_stops_with_an_error(li2017, model, monkeypatch):
     honest = stepping.choose_step(model, 5120.0)
     unstable = stepping.StepChoice(2.5 * honest.stability_limit_s, 1, 0.0, 0.0)
     monkeypatch.setattr(integrate, "choose_step", lambda *args, **kwargs: unstable)
-    with pytest.raises(SimulationError, match=r"diverged at t = "):
+    with pytest.raises(SimulationError, match=r"diverged at t = ") as caught:
         simulate(li2017, 0.05, model=model, fs_hz=1.0 / unstable.step_s)
+    # the scheme's own growth (many times a step) is not taken for the model's
+    assert "Check the supports and the step" in str(caught.value)
+    assert "parametrically" not in str(caught.value)

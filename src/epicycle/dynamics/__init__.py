@@ -12,6 +12,8 @@ Natural frequencies and modes
 
    modes               Natural frequencies, mode shapes and mode types (Lin & Parker)
    ModalResult         What :func:`modes` returns
+   floquet_multipliers Growth over a period of the time-varying stiffness (parametric
+                       instability: a modulus above 1)
 
 Simulation
 ==========
@@ -75,6 +77,7 @@ from epicycle.dynamics.sensors import (
     default_channel,
     housing_acceleration,
 )
+from epicycle.dynamics.stability import floquet_multipliers
 from epicycle.dynamics.static import rigid_body_mode, static_state
 from epicycle.dynamics.stepping import StepChoice, choose_step, output_filter
 
@@ -95,6 +98,7 @@ __all__ = [
     "choose_step",
     "default_channel",
     "estimate_run",
+    "floquet_multipliers",
     "housing_acceleration",
     "modes",
     "output_filter",
