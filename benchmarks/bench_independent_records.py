@@ -11,6 +11,14 @@ noise-free signal, and to the impulse train alone), and the false alarms on heal
     python benchmarks/bench_independent_records.py                # 40 draws per class, ~4 min
     python benchmarks/bench_independent_records.py --per-class 60 --seed 7
     python benchmarks/bench_independent_records.py --separation cepstral
+    python benchmarks/bench_independent_records.py --per-class 16 --classes wide,planet_pass \
+        --evidence missed
+
+``--classes`` diagnoses only those classes' draws (the others are still drawn, so that the
+draws are the ones of a full run); ``--evidence missed`` (or ``all``) prints, for each such
+damaged draw, what each step of the diagnosis saw: the kurtosis gate, the bands tried, the
+damaged planet's comb (each harmonic's peak over its floor; ``x`` on a healthy line, ``c``
+cancelled by the pair) and the pairs.
 
 ``--separation`` passes every record through one of ``epicycle.signal.separation``'s
 functions before the diagnosis: ``cepstral`` (cepstral pre-whitening) or
@@ -42,7 +50,7 @@ from machine import describe
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from synth.gearbox_model import CLASSES, trial  # noqa: E402
+from synth.gearbox_model import CLASSES, draw_parameters, trial  # noqa: E402
 
 DAMAGED = ("correct", "stage_only", "unlocated", "wrong_gear", "missed")
 # SNR bins (dB), upper edges open: the impulse train's SNR spans far lower than the whole's
@@ -63,24 +71,68 @@ def gear_sets():
     return [(li, ("p1", "p2s", "p2r")), (simple, ("p",))]
 
 
-def run(per_class: int, seed: int, preprocess=None):
+def run(per_class: int, seed: int, preprocess=None, classes=CLASSES, inspect=None):
     """Per class: ``per_class`` damaged draws, alternating the two gear sets (li2017's
     groups in turn), and ``per_class`` healthy draws of the classes that change a
-    healthy record."""
+    healthy record. Only ``classes`` are diagnosed; the others' parameters are drawn all
+    the same, so that every draw is the one of a run of all classes."""
     rng = np.random.default_rng(seed)
     sets = gear_sets()
     trials = []
     for record_class in CLASSES:
-        for i in range(per_class):
-            gs, groups = sets[i % 2]
-            group = groups[(i // 2) % len(groups)]
-            trials.append(trial(rng, gs, record_class, fault_group=group, preprocess=preprocess))
+        jobs = [(*sets[i % 2], i) for i in range(per_class)]
+        draws = [(gs, groups[(i // 2) % len(groups)]) for gs, groups, i in jobs]
         if record_class in HEALTHY_CLASSES:
-            for i in range(per_class):
-                gs, _ = sets[i % 2]
-                trials.append(trial(rng, gs, record_class, fault_group=None,
-                                    preprocess=preprocess))  # fmt: skip
+            draws += [(gs, None) for gs, _, _ in jobs]
+        for gs, group in draws:
+            if record_class not in classes:
+                draw_parameters(rng, gs, record_class, fault_group=group)
+                continue
+            trials.append(trial(rng, gs, record_class, fault_group=group,
+                                preprocess=preprocess, inspect=inspect))  # fmt: skip
     return trials
+
+
+def evidence(diagnosis, record) -> str:
+    """One line of what each step saw of a record: the kurtosis gate, the bands tried with
+    the strongest comb's score in each, the damaged planet's comb (or the strongest, for a
+    healthy record) and the pairs found for it."""
+    features = diagnosis.features
+    group = record.fault_group
+    comb = (features.combs[group] if group is not None
+            else max(features.combs.values(), key=lambda c: c.score))  # fmt: skip
+    marks = "".join(
+        "x" if amb else "c" if comb.cancelled is not None and can else "."
+        for amb, can in zip(comb.ambiguous,
+                            comb.cancelled if comb.cancelled is not None else comb.ambiguous,
+                            strict=True)
+    )  # fmt: skip
+    pairs, note = features.pairs_for(comb.member) if comb.member in features.pair_searches \
+        else (None, "")  # fmt: skip
+    f, p = record.params.fault, record.params
+    truth = (f"f_r {f.resonance_hz:.0f} Hz zeta {f.damping_ratio:.3f} scatter "
+             f"{100 * f.scatter_fraction:.2f} %" if f else "healthy")  # fmt: skip
+    return (
+        f"{truth}, wander {100 * p.wander_fraction:.1f} %, window kappa "
+        f"{p.window_concentration:.1f} floor {p.window_floor:.2f}, fs {p.fs_hz:g}; gate "
+        f"{features.kurtosis_significance:.0f} sigma; bands "
+        + " ".join(f"{b[0]:.0f}-{b[1]:.0f}:{s:.2f}" for b, s in features.bands_tried)
+        + f"; comb {comb.member} {comb.n_counted}/{comb.n_usable} share {comb.fraction:.2f} "
+        f"ratios " + ",".join(f"{r:.1f}" for r in comb.ratio) + f" [{marks}] sidebands "
+        f"{comb.sidebands_hz.size}; pairs "
+        + (f"{1e3 * pairs.interval_s:.1f} ms" if pairs is not None else f"none ({note[:40]})")
+        + f"; named {diagnosis.stage} {diagnosis.member} ({diagnosis.confidence:.2f})"
+    )
+
+
+def evidence_list(trials, which: str) -> str:
+    lines = []
+    for t in trials:
+        if t.fault_group is None or (which == "missed" and t.outcome == "correct"):
+            continue
+        head = f"{t.record_class:14s} {t.gearset_name[:8]:8s} {t.fault_group:4s} {t.outcome:10s}"
+        lines.append(f"{head} SNR imp {t.snr_impulse_db:6.1f} dB: {t.evidence}")
+    return "\n".join(lines) or "none"
 
 
 def _percent(part: int, whole: int) -> str:
@@ -178,11 +230,18 @@ def main() -> None:
     parser.add_argument("--per-class", type=int, default=40)
     parser.add_argument("--seed", type=int, default=12)
     parser.add_argument("--separation", choices=sorted(SEPARATIONS), default="none")
+    parser.add_argument("--classes", default=",".join(CLASSES),
+                        help="comma-separated classes to diagnose (default: all)")  # fmt: skip
+    parser.add_argument("--evidence", choices=("none", "missed", "all"), default="none")
     args = parser.parse_args()
+    classes = tuple(args.classes.split(","))
+    if unknown := sorted(set(classes) - set(CLASSES)):
+        parser.error(f"--classes: unknown {unknown}; valid: {', '.join(CLASSES)}")
     preprocess = SEPARATIONS[args.separation]
     print(describe())
     start = time.perf_counter()
-    trials = run(args.per_class, args.seed, preprocess)
+    inspect = None if args.evidence == "none" else evidence
+    trials = run(args.per_class, args.seed, preprocess, classes, inspect)
     elapsed = time.perf_counter() - start
     what = "the diagnosis" + ("" if preprocess is None else f" after {args.separation} separation")
     print(f"{len(trials)} draws (seed {args.seed}, {args.per_class} damaged per class), "
@@ -199,6 +258,9 @@ def main() -> None:
     print(by_gearset_table(trials))
     print("\nWrong gears:")
     print(wrong_gear_list(trials))
+    if inspect is not None:
+        print(f"\nEvidence of the damaged draws ({args.evidence}):")
+        print(evidence_list(trials, args.evidence))
 
 
 if __name__ == "__main__":

@@ -78,3 +78,73 @@ def test_a_planets_carrier_sidebands_count_as_its_fault_power(li2017):
     )  # fmt: skip
     assert sun_like.sidebands_hz.size == 0
     assert sun_like.fraction < 0.3
+
+
+def test_a_pair_of_strikes_half_a_period_apart_needs_only_its_even_harmonics(li2017):
+    # li2017's p1: the damaged tooth's two strikes are 0.474 of a period apart, so equal
+    # strikes cancel the odd harmonics of 8 Hz and double the even ones; an envelope with
+    # only the even ones is the planet's comb, all its usable harmonics present, while a
+    # sun of the same frequency (one strike per period) shows 2 of its 5
+    p1 = next(c for c in candidates(li2017) if c.member == "p1")
+    assert 0.45 < p1.impulse_interval_s / p1.period_s < 0.5
+    resolution = 0.05
+    ses_hz = np.arange(0.0, 60.0, resolution)
+    ses = np.random.default_rng(3).uniform(0.9, 1.1, ses_hz.size)  # a smooth floor
+    for k in (2, 4):
+        ses[round(k * 8.0 / resolution)] += 100.0
+    none = np.empty(0)
+    planet = _comb(p1, ses_hz, ses, none, none, resolution, None)
+    assert planet.cancelled.tolist() == [True, False, True, False, True]
+    assert planet.n_counted == planet.n_usable == 2
+    sun_like = _comb(
+        type(p1)(**{**p1.__dict__, "kind": "sun", "passing_hz": None}),
+        ses_hz, ses, none, none, resolution, None,
+    )  # fmt: skip
+    assert sun_like.cancelled is None
+    assert (sun_like.n_counted, sun_like.n_usable) == (2, 5)
+
+
+def test_a_cancelled_harmonic_that_is_present_still_counts(li2017):
+    # unequal strikes cancel only partly: the odd harmonics then show, and count
+    p1 = next(c for c in candidates(li2017) if c.member == "p1")
+    resolution = 0.05
+    ses_hz = np.arange(0.0, 60.0, resolution)
+    ses = np.random.default_rng(4).uniform(0.9, 1.1, ses_hz.size)
+    for k in range(1, COMB_HARMONICS + 1):
+        ses[round(k * 8.0 / resolution)] += 100.0 if k % 2 == 0 else 30.0
+    none = np.empty(0)
+    planet = _comb(p1, ses_hz, ses, none, none, resolution, None)
+    assert planet.n_counted == planet.n_usable == COMB_HARMONICS
+
+
+def test_random_impacts_ringing_their_own_resonance_do_not_take_every_band(monkeypatch):
+    # a few large impacts at random times ring 4 kHz; a periodic train of weaker impulses
+    # rings 1.2 kHz: the impacts win the kurtogram at every level around 4 kHz, yet the
+    # bands tried include one that holds the train's resonance (and without the disjoint
+    # bands, none would)
+    rng = np.random.default_rng(5)
+    fs, n = 10_240.0, 2**16
+    t = np.arange(n) / fs
+    x = rng.standard_normal(n)
+
+    def ring(times, size, f_hz, zeta):
+        for t0 in times:
+            lag = t - t0
+            after = lag >= 0
+            x[after] += (
+                size
+                * np.exp(-zeta * 2 * np.pi * f_hz * lag[after])
+                * np.sin(2 * np.pi * f_hz * lag[after])
+            )
+
+    ring(rng.uniform(0, n / fs, 4), 60.0, 4000.0, 0.02)
+    ring(np.arange(0.05, n / fs, 0.125), 4.0, 1200.0, 0.02)
+    kurtogram = fast_kurtogram(x, fs, nlevel=5)
+    assert 3000.0 < kurtogram.fc_hz < 5000.0
+
+    def holds_train(bands):
+        return any(lo < 1200.0 < hi and hi - lo <= 2560.0 for lo, hi in bands)
+
+    assert holds_train(_kurtogram_bands(kurtogram, fs, BAND_COUNT))
+    monkeypatch.setattr("epicycle.diagnosis.features.DISJOINT_BANDS", 0)
+    assert not holds_train(_kurtogram_bands(kurtogram, fs, BAND_COUNT))

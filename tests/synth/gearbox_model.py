@@ -638,6 +638,7 @@ class Trial:
     outcome: str
     named: tuple[str | None, str | None, float]  # the diagnosis' stage, gear, confidence
     params: RecordParameters = field(repr=False)
+    evidence: str = ""  # what ``inspect`` said of the diagnosis, if asked
 
 
 def trial(
@@ -647,9 +648,11 @@ def trial(
     *,
     fault_group: str | None,
     preprocess=None,
+    inspect=None,
 ) -> Trial:
     """Draw a record, diagnose it (``epicycle.diagnose`` with the gear set at the record's
-    mean speed, no tacho, no baseline; after ``preprocess(x, fs)`` if given) and score it."""
+    mean speed, no tacho, no baseline; after ``preprocess(x, fs)`` if given) and score it;
+    ``inspect(diagnosis, record)``, if given, says what to keep of the evidence (a string)."""
     params = draw_parameters(rng, gearset, record_class, fault_group=fault_group)
     record = synthesize(params, gearset)
     x = record.x if preprocess is None else preprocess(record.x, record.fs_hz)
@@ -657,4 +660,5 @@ def trial(
     return Trial(
         gearset.name, record_class, fault_group, record.snr_total_db, record.snr_impulse_db,
         outcome(result, record), (result.stage, result.member, result.confidence), params,
+        "" if inspect is None else inspect(result, record),
     )  # fmt: skip

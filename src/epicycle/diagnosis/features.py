@@ -9,6 +9,7 @@ the fault frequency as sidebands of the mesh harmonics of the stage that carries
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -30,6 +31,7 @@ from epicycle.signal.envelope import (
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
+    spectral_negentropy,
     squared_envelope_spectrum_of,
 )
 from epicycle.signal.impulses import ImpulsePairs, find_impulse_pairs
@@ -44,6 +46,7 @@ __all__ = [
     "comb_significance",
     "extract_features",
     "max_kurtogram_level",
+    "pair_cancelled",
     "shortest_pair_interval_s",
     "widest_useful_level",
 ]
@@ -67,6 +70,14 @@ BAND_COUNT = 4
 # A band overlapping one already taken by more than this share of the wider one's width is
 # not distinct.
 BAND_OVERLAP = 0.5
+# Of the BAND_COUNT bands, how many must keep clear of the others, and among how many of
+# the kurtogram's best they are chosen by their envelope spectrum's lines (_kurtogram_bands).
+DISJOINT_BANDS = 2
+INFOGRAM_SCAN = 64
+# A planet's two strikes per period, an interval τ apart, add at harmonic k as
+# 1 + e^(−2πi k τ/P): where equal strikes would give less than one strike alone,
+# |2 cos(π k τ/P)| < 1, the harmonic is cancelled (see HarmonicComb.cancelled).
+PAIR_CANCELLATION = 0.5
 # Sidebands k·f_fault ± m·f_pass (m = 1…CARRIER_SIDEBAND_ORDERS) of a planet's harmonics.
 CARRIER_SIDEBAND_ORDERS = 2
 # Bins a harmonic's search range spans (±1.5 bins) for the false-peak chance in noise.
@@ -121,6 +132,14 @@ class HarmonicComb:
     significance
         The threshold a harmonic's peak had to clear (``comb_significance`` of the number
         of bands tried).
+    cancelled
+        For a planet, the harmonics at which its damaged tooth's two strikes per period,
+        ``impulse_interval_s`` apart, interfere destructively: the pair's line at k·f_fault
+        is (1 + r e^(−2πi k τ/P)) times one strike's (r the second strike's share), below
+        one strike alone when |cos(π k τ/P)| < ``PAIR_CANCELLATION`` for equal strikes.
+        li2017's p1 and the simple set's planet, τ/P = 0.474, cancel their odd harmonics:
+        absent there, a harmonic is no evidence against the planet (it is not usable);
+        present, it counts.
     fraction
         ``power`` over the power of all spectral lines of the envelope between 0.5·f_fault
         and 5.5·f_fault (local maxima above 3× the median there): how much of the
@@ -139,6 +158,7 @@ class HarmonicComb:
     fraction: float
     sidebands_hz: NDArray = field(default_factory=lambda: np.empty(0))
     significance: float = PEAK_SIGNIFICANCE
+    cancelled: NDArray | None = None
 
     @property
     def score(self) -> float:
@@ -157,9 +177,18 @@ class HarmonicComb:
         return int(np.count_nonzero(self.counted))
 
     @property
+    def usable(self) -> NDArray:
+        """Harmonics that could count: not on a healthy line, and not cancelled by the
+        pair unless present."""
+        usable = ~self.ambiguous
+        if self.cancelled is not None:
+            usable &= self.present | ~self.cancelled
+        return usable
+
+    @property
     def n_usable(self) -> int:
-        """Harmonics that could count (not on a healthy line)."""
-        return int(np.count_nonzero(~self.ambiguous))
+        """Harmonics that could count (not on a healthy line, not cancelled and absent)."""
+        return int(np.count_nonzero(self.usable))
 
 
 @dataclass(frozen=True)
@@ -357,6 +386,22 @@ def _carrier_sidebands(
     return np.unique(np.asarray(out))
 
 
+def pair_cancelled(candidate: Candidate, harmonics: int = COMB_HARMONICS) -> NDArray | None:
+    """Which of a planet's fault harmonics k = 1…``harmonics`` its two strikes per period
+    cancel (see :attr:`HarmonicComb.cancelled`); ``None`` when the interval is not known.
+
+    >>> c = Candidate("p", "planet", ("1",), (300.0,), 10.0, period_s=0.1,
+    ...               impulse_interval_s=0.0474)
+    >>> pair_cancelled(c).tolist()
+    [True, False, True, False, True]
+    """
+    tau, period = candidate.impulse_interval_s, candidate.period_s
+    if candidate.kind != "planet" or not tau or not period:
+        return None
+    k = np.arange(1, harmonics + 1)
+    return np.abs(np.cos(np.pi * k * tau / period)) < PAIR_CANCELLATION
+
+
 def _comb(
     candidate: Candidate,
     ses_hz: NDArray,
@@ -409,6 +454,7 @@ def _comb(
         fraction=power / total if total > 0 else 0.0,
         sidebands_hz=sidebands,
         significance=significance,
+        cancelled=pair_cancelled(candidate),
     )
 
 
@@ -420,15 +466,13 @@ def _band_edges(fc_hz: float, bw_hz: float, fs: float) -> tuple[float, float]:
     return (0.0 if low <= 1e-9 * fs else low, nyquist if high >= nyquist * (1 - 1e-9) else high)
 
 
-def _kurtogram_bands(kurtogram: Kurtogram, fs: float, count: int) -> list[tuple[float, float]]:
-    """The kurtogram's ``count`` best bands, best first, each overlapping none taken before
-    it by more than ``BAND_OVERLAP`` of the wider one's width (a band half as wide inside
-    one taken is distinct: a resonance inside a broad impulsive band)."""
+def _ranked_bands(kurtogram: Kurtogram, fs: float) -> list[tuple[float, float]]:
+    """Every band of the kurtogram, best first (ties in the column-major order
+    fast_kurtogram picks its maximum in)."""
     grid = kurtogram.grid
     ncols = grid.shape[1]
     out: list[tuple[float, float]] = []
     seen: set[tuple[int, int]] = set()
-    # best first; ties in the column-major order fast_kurtogram picks its maximum in
     for flat in np.argsort(-grid.ravel(order="F"), kind="stable"):
         row, col = int(flat % grid.shape[0]), int(flat // grid.shape[0])
         level = float(kurtogram.levels[row])
@@ -438,15 +482,60 @@ def _kurtogram_bands(kurtogram: Kurtogram, fs: float, count: int) -> list[tuple[
             continue
         seen.add((row, index))
         bw = fs * 2.0 ** (-level - 1.0)
-        band = _band_edges((index + 0.5) * bw, bw, fs)
+        out.append(_band_edges((index + 0.5) * bw, bw, fs))
+    return out
+
+
+def _overlap_hz(a: tuple[float, float], b: tuple[float, float]) -> float:
+    return min(a[1], b[1]) - max(a[0], b[0])
+
+
+def _widened(band: tuple[float, float]) -> tuple[float, float]:
+    """``band`` with half its width added on either side: a resonance inside a band spills
+    its skirts into the bands next to it."""
+    half = 0.5 * (band[1] - band[0])
+    return band[0] - half, band[1] + half
+
+
+def _kurtogram_bands(
+    kurtogram: Kurtogram, fs: float, count: int, line_content=None
+) -> list[tuple[float, float]]:
+    """The kurtogram's ``count`` best bands, best first, each overlapping none taken before
+    it by more than ``BAND_OVERLAP`` of the wider one's width (a band half as wide inside
+    one taken is distinct: a resonance inside a broad impulsive band); of them, the last
+    ``DISJOINT_BANDS`` keep half a band's width clear of every band taken, when there are
+    such: among the kurtogram's ``INFOGRAM_SCAN`` best, those whose ``line_content(band)``
+    is highest (the spectral negentropy of their envelope spectrum), else the most
+    impulsive.
+
+    Random impacts ringing their own resonance are impulsive but aperiodic: they fill the
+    kurtogram's best bands at every level around that resonance, and the fault's resonance
+    elsewhere would otherwise never be tried. Their envelope spectrum is smooth (one
+    event's), a damaged tooth's is lines."""
+    ranked = _ranked_bands(kurtogram, fs)
+    out: list[tuple[float, float]] = []
+
+    def distinct(band: tuple[float, float]) -> bool:
         width = band[1] - band[0]
-        if all(
-            min(band[1], b[1]) - max(band[0], b[0]) <= BAND_OVERLAP * max(width, b[1] - b[0])
-            for b in out
-        ):
+        return all(_overlap_hz(band, b) <= BAND_OVERLAP * max(width, b[1] - b[0]) for b in out)
+
+    for band in ranked:
+        if len(out) == max(1, count - DISJOINT_BANDS):
+            break
+        if distinct(band):
             out.append(band)
+    scanned = ranked[:INFOGRAM_SCAN]
+    content = {b: line_content(b) for b in scanned if distinct(b)} if line_content else {}
+    for band in sorted(scanned, key=lambda b: -content.get(b, 0.0)) if content else ranked:
         if len(out) == count:
             break
+        if all(_overlap_hz(band, _widened(b)) <= 0.0 for b in out):
+            out.append(band)
+    for band in ranked:  # too few clear bands: the distinct ones fill the count
+        if len(out) == count:
+            break
+        if band not in out and distinct(band):
+            out.append(band)
     return out
 
 
@@ -630,6 +719,14 @@ def _comb_reach_hz(found: dict[str, Candidate]) -> float:
     )
 
 
+def _line_content(spectrum, n, fs, found, band) -> float:
+    """The spectral negentropy of ``band``'s envelope spectrum over the range the combs
+    read (from half the lowest fault frequency): how much of it is lines."""
+    reach = _comb_reach_hz(found)
+    ses_hz, ses = band_squared_envelope_spectrum(spectrum, n, fs, band, reach)
+    return spectral_negentropy(ses[ses_hz >= 0.5 * min(c.fault_hz for c in found.values())])
+
+
 def _band_combs(spectrum, n, fs, band, found, lines, shafts, significance, baseline_combs):
     """Every candidate's comb in ``band``, from the record's spectrum (see
     :func:`~epicycle.signal.envelope.band_squared_envelope_spectrum`)."""
@@ -690,9 +787,10 @@ def extract_features(
     levels = min(max_kurtogram_level(x.size, nlevel), widest_useful_level(fs, found))
     kurtogram = fast_kurtogram(residual, fs, nlevel=levels)
     lap("kurtogram")
-    bands = _kurtogram_bands(kurtogram, fs, BAND_COUNT)
-    significance = comb_significance(len(bands))
     spectrum = np.fft.rfft(residual)
+    line_content = functools.partial(_line_content, spectrum, residual.size, fs, found)
+    bands = _kurtogram_bands(kurtogram, fs, BAND_COUNT, line_content)
+    significance = comb_significance(len(bands))
     base_residual = base_spectrum = None
     if baseline is not None:  # the baseline's residual made as the record's
         base_residual = _separated(baseline.record, baseline.fs_hz, gearset, found, separation,

@@ -33,6 +33,7 @@ squared_envelope_spectrum     -- squared envelope spectrum (SES) of a record
 squared_envelope_spectrum_of  -- SES of an envelope already computed
 band_squared_envelope_spectrum -- SES of one band up to a frequency, from the record's FFT
 find_peaks_at                 -- check for spectral peaks at given frequencies
+spectral_negentropy           -- how much a spectrum's power gathers into lines (infogram)
 PeakCheck                     -- the peaks found (or not) at each target frequency
 
 Impulses
@@ -74,6 +75,7 @@ from epicycle.signal.envelope import (
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
+    spectral_negentropy,
     squared_envelope_spectrum,
     squared_envelope_spectrum_of,
 )
@@ -138,6 +140,7 @@ __all__ = [
     "sideband_energy",
     "sideband_frequencies",
     "spectral_kurtosis_value",
+    "spectral_negentropy",
     "squared_envelope_spectrum",
     "squared_envelope_spectrum_of",
     "synchronous_residual",

@@ -24,6 +24,7 @@ __all__ = [
     "band_squared_envelope_spectrum",
     "envelope",
     "find_peaks_at",
+    "spectral_negentropy",
     "squared_envelope_spectrum",
     "squared_envelope_spectrum_of",
 ]
@@ -341,6 +342,33 @@ def band_squared_envelope_spectrum(
     frequencies = np.arange(min(ses.size, top)) * df
     end = int(np.searchsorted(frequencies, up_to_hz, side="right"))
     return frequencies[:end], ses[:end].copy()
+
+
+def spectral_negentropy(spectrum: ArrayLike) -> float:
+    """How much of a (squared envelope) spectrum's power gathers into few lines: the
+    negentropy Σ q ln(q·N) of its normalized power q = |S|² / Σ|S|² over its N bins (the
+    infogram's statistic, Antoni 2016, *Mech. Syst. Signal Process.* 74).
+
+    0 for a flat spectrum (the envelope of one isolated event, or of a few at random
+    times), about 1 − γ = 0.42 for the exponentially distributed bins of noise, ln N for a
+    single line: periodic impulses give lines, aperiodic ones a smooth spectrum.
+
+    >>> import numpy as np
+    >>> round(spectral_negentropy(np.ones(1000)), 6)
+    0.0
+    >>> line = np.ones(1000); line[100] = 100.0
+    >>> spectral_negentropy(line) > 2.0
+    True
+    """
+    s = np.asarray(spectrum, dtype=float)
+    if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
+        raise ValueError("spectrum must be a non-empty, finite 1-D array")
+    power = s**2
+    total = float(power.sum())
+    if total <= 0.0:
+        return 0.0
+    q = power[power > 0] / total
+    return float(np.sum(q * np.log(q * s.size)))
 
 
 @dataclass(frozen=True)
