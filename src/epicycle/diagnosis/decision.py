@@ -13,10 +13,10 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    (:func:`~epicycle.diagnosis.features.comb_significance`). A candidate is
    *detected* when at least 60 % of its usable harmonics (those not on a line the healthy
    set makes itself, nor, absent, cancelled by a planet's two strikes per period: see
-   :attr:`~epicycle.diagnosis.features.HarmonicComb.cancelled`) are significant peaks and the comb holds at least
-   ``DETECTION_FRACTION`` of the power of the envelope's spectral lines around it. With a
-   baseline record of the healthy machine, the comb must in addition hold clearly more
-   power than in the baseline (``BASELINE_GAIN``).
+   :attr:`~epicycle.diagnosis.features.HarmonicComb.cancelled`) are significant peaks
+   and the comb holds at least ``DETECTION_FRACTION`` of the power of the envelope's
+   spectral lines around it. With a baseline record of the healthy machine, the comb must
+   in addition hold clearly more power than in the baseline (``BASELINE_GAIN``).
 2. **Which stage?** The stage of the strongest detected comb. The sidebands
    k·f_mesh ± m·f_fault around that stage's mesh harmonics back it when they stand
    ``SIDEBAND_PRESENT_DB`` above the floor and ``SIDEBAND_MARGIN_DB`` above those around

@@ -524,12 +524,17 @@ def _kurtogram_bands(
             break
         if distinct(band):
             out.append(band)
-    scanned = ranked[:INFOGRAM_SCAN]
-    content = {b: line_content(b) for b in scanned if distinct(b)} if line_content else {}
-    for band in sorted(scanned, key=lambda b: -content.get(b, 0.0)) if content else ranked:
+
+    def clear(band: tuple[float, float]) -> bool:
+        return all(_overlap_hz(band, _widened(b)) <= 0.0 for b in out)
+
+    # the envelope spectrum only of the bands that could be taken (each costs a transform)
+    scanned = [b for b in ranked[:INFOGRAM_SCAN] if clear(b)] if line_content else []
+    content = {b: line_content(b) for b in scanned}
+    for band in sorted(scanned, key=lambda b: -content[b]) if scanned else ranked:
         if len(out) == count:
             break
-        if all(_overlap_hz(band, _widened(b)) <= 0.0 for b in out):
+        if clear(band):
             out.append(band)
     for band in ranked:  # too few clear bands: the distinct ones fill the count
         if len(out) == count:
