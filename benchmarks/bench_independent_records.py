@@ -11,7 +11,8 @@ noise-free signal, and to the impulse train alone), and the false alarms on heal
     python benchmarks/bench_independent_records.py                # 40 draws per class, ~4 min
     python benchmarks/bench_independent_records.py --per-class 60 --seed 7
     python benchmarks/bench_independent_records.py --separation cepstral
-    python benchmarks/bench_independent_records.py --per-class 16 --classes wide,planet_pass \
+    python benchmarks/bench_independent_records.py --classes wander --per-class 40
+    python benchmarks/bench_independent_records.py --per-class 16 --classes wide planet_pass \
         --evidence missed
 
 ``--classes`` diagnoses only those classes' draws (the others are still drawn, so that the
@@ -230,13 +231,16 @@ def main() -> None:
     parser.add_argument("--per-class", type=int, default=40)
     parser.add_argument("--seed", type=int, default=12)
     parser.add_argument("--separation", choices=sorted(SEPARATIONS), default="none")
-    parser.add_argument("--classes", default=",".join(CLASSES),
-                        help="comma-separated classes to diagnose (default: all)")  # fmt: skip
+    parser.add_argument(
+        "--classes",
+        nargs="+",
+        choices=CLASSES,
+        default=list(CLASSES),
+        help="diagnose only these classes (the others drawn all the same: a full run's draws)",
+    )
     parser.add_argument("--evidence", choices=("none", "missed", "all"), default="none")
     args = parser.parse_args()
-    classes = tuple(args.classes.split(","))
-    if unknown := sorted(set(classes) - set(CLASSES)):
-        parser.error(f"--classes: unknown {unknown}; valid: {', '.join(CLASSES)}")
+    classes = tuple(args.classes)
     preprocess = SEPARATIONS[args.separation]
     print(describe())
     start = time.perf_counter()

@@ -41,11 +41,9 @@ replaced by a guess: what needs it is unavailable, and the command that needs it
 every such field (:meth:`epicycle.gearset.GearSet.require`).
 """
 
-from __future__ import annotations
-
 import math
 import re
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Self
 
 from pydantic import (
     BaseModel,
@@ -193,7 +191,11 @@ def _check_name(value: str, what: str) -> str:
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    # defer_build: a model's validator is built when it is first used, not when the class
+    # is defined. Only GearSetSpec validates (its validator holds every nested model), so
+    # loading a description builds one validator, not one per model of the description
+    # (23 of them: 75 ms of `epicycle info`'s start-up).
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
 
 
 class GearDefaults(_Model):
@@ -365,7 +367,7 @@ class PlanetGroupSpec(_Body, Toothing):
     name: str = Field(description="Group name; its planets are named <name>_1, <name>_2, …")
 
     @model_validator(mode="after")
-    def _name_ok(self) -> PlanetGroupSpec:
+    def _name_ok(self) -> Self:
         _check_name(self.name, "planet group")
         return self
 
@@ -406,7 +408,7 @@ class MeshStiffnessTable(_Model):
     )
 
     @model_validator(mode="after")
-    def _points_ok(self) -> MeshStiffnessTable:
+    def _points_ok(self) -> Self:
         if self.phase is None or self.stiffness is None:
             raise PydanticCustomError(
                 "stiffness_table", "give the table's file, or its phase and stiffness lists"
@@ -496,7 +498,7 @@ class _Stage(_Model):
     )
 
     @model_validator(mode="after")
-    def _angles_match_count(self) -> _Stage:
+    def _angles_match_count(self) -> Self:
         if self.planet_angles is not None and len(self.planet_angles) != self.planet_count:
             raise PydanticCustomError(
                 "planet_angles",
@@ -587,7 +589,7 @@ class ShaftSpec(_Model):
     )
 
     @model_validator(mode="after")
-    def _one_value_per_section(self) -> ShaftSpec:
+    def _one_value_per_section(self) -> Self:
         sections = len(self.members) - 1
         for field in ("torsional_stiffness", "torsional_damping"):
             values = getattr(self, field)
@@ -639,10 +641,15 @@ class RollingBearingSpec(_Model):
         description="What the other race is fixed to: 'housing' (default), a member or "
         "shaft; a planet bearing's is its carrier",
     )
+    elements: Literal["rollers", "balls"] = Field(
+        "rollers",
+        description="The rolling elements: rollers (line contact; load grows with deflection "
+        "to the 10/9) or balls (point contact; to the 3/2)",
+    )
     designation: str = Field("", description="Catalogue designation, for reports")
 
     @model_validator(mode="after")
-    def _elements_fit(self) -> RollingBearingSpec:
+    def _elements_fit(self) -> Self:
         if self.element_diameter >= self.pitch_diameter:
             raise PydanticCustomError(
                 "bearing_geometry",
@@ -669,8 +676,10 @@ class OperatingCondition(_Model):
     is left out.
     """
 
+    # a lambda, not `list`: pydantic inspects the factory's signature, and a builtin's is
+    # parsed from its text by `inspect` (a tokenizer regex compiled: 4 ms of each start-up)
     fixed: str | list[str] = Field(
-        default_factory=list,
+        default_factory=lambda: [],
         description="The member held at rest (one if there is a planetary stage; none in a "
         "gearbox of fixed-axis stages only, whose housing holds the axes)",
     )
@@ -755,7 +764,7 @@ class GearSetSpec(_Model):
         return _fill_gear_defaults(data)
 
     @model_validator(mode="after")
-    def _names_ok(self) -> GearSetSpec:
+    def _names_ok(self) -> Self:
         for name in self.members:
             _check_name(name, "member")
         for name in self.shafts:
