@@ -549,15 +549,17 @@ def _widened(band: tuple[float, float]) -> tuple[float, float]:
 
 
 def _kurtogram_bands(
-    kurtogram: Kurtogram, fs: float, count: int, line_content=None
+    kurtogram: Kurtogram, fs: float, count: int, line_content=None, above_hz: float = 0.0
 ) -> list[tuple[float, float]]:
     """The kurtogram's ``count`` best bands, best first, each overlapping none taken before
     it by more than ``BAND_OVERLAP`` of the wider one's width (a band half as wide inside
     one taken is distinct: a resonance inside a broad impulsive band); of them, the last
     ``DISJOINT_BANDS`` keep half a band's width clear of every band taken, when there are
     such: among the kurtogram's ``INFOGRAM_SCAN`` best, those whose ``line_content(band)``
-    is highest (the spectral negentropy of their envelope spectrum), else the most
-    impulsive.
+    is highest (the spectral negentropy of their envelope spectrum) among those starting
+    at ``above_hz`` or higher (the lowest mesh frequency: a band holding the mesh
+    fundamentals and the shaft orders has an envelope full of their beats, lines that are
+    no resonance's), else the most impulsive.
 
     Random impacts ringing their own resonance are impulsive but aperiodic: they fill the
     kurtogram's best bands at every level around that resonance, and the fault's resonance
@@ -580,7 +582,8 @@ def _kurtogram_bands(
         return all(_overlap_hz(band, _widened(b)) <= 0.0 for b in out)
 
     # the envelope spectrum only of the bands that could be taken (each costs a transform)
-    scanned = [b for b in ranked[:INFOGRAM_SCAN] if clear(b)] if line_content else []
+    scanned = [b for b in ranked[:INFOGRAM_SCAN] if clear(b) and b[0] >= above_hz]
+    scanned = scanned if line_content else []
     content = {b: line_content(b) for b in scanned}
     for band in sorted(scanned, key=lambda b: -content[b]) if scanned else ranked:
         if len(out) == count:
@@ -850,7 +853,8 @@ def extract_features(
     lap("kurtogram")
     spectrum = np.fft.rfft(residual)
     line_content = functools.partial(_line_content, spectrum, residual.size, fs, found)
-    bands = _kurtogram_bands(kurtogram, fs, BAND_COUNT, line_content)
+    lowest_mesh = min(s.mesh_frequency_hz for s in gearset.kinematics.all_stages.values())
+    bands = _kurtogram_bands(kurtogram, fs, BAND_COUNT, line_content, lowest_mesh)
     significance = comb_significance(len(bands))
     base_residual = base_spectrum = None
     if baseline is not None:  # the baseline's residual made as the record's
