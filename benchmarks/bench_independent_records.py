@@ -72,11 +72,12 @@ def gear_sets():
     return [(li, ("p1", "p2s", "p2r")), (simple, ("p",))]
 
 
-def run(per_class: int, seed: int, preprocess=None, classes=CLASSES, inspect=None):
+def run(per_class: int, seed: int, preprocess=None, classes=CLASSES, facts=None):
     """Per class: ``per_class`` damaged draws, alternating the two gear sets (li2017's
     groups in turn), and ``per_class`` healthy draws of the classes that change a
     healthy record. Only ``classes`` are diagnosed; the others' parameters are drawn all
-    the same, so that every draw is the one of a run of all classes."""
+    the same, so that every draw is the one of a run of all classes (``facts``: what
+    else to keep of each diagnosis, see ``trial``)."""
     rng = np.random.default_rng(seed)
     sets = gear_sets()
     trials = []
@@ -90,40 +91,32 @@ def run(per_class: int, seed: int, preprocess=None, classes=CLASSES, inspect=Non
                 draw_parameters(rng, gs, record_class, fault_group=group)
                 continue
             trials.append(trial(rng, gs, record_class, fault_group=group,
-                                preprocess=preprocess, inspect=inspect))  # fmt: skip
+                                preprocess=preprocess, facts=facts))  # fmt: skip
     return trials
 
 
-def evidence(diagnosis, record) -> str:
-    """One line of what each step saw of a record: the kurtosis gate, the bands tried with
-    the strongest comb's score in each, the damaged planet's comb (or the strongest, for a
-    healthy record) and the pairs found for it."""
+def evidence(diagnosis) -> dict:
+    """What each step saw of a record, one line per planet group: the kurtosis gate, the
+    bands tried with the strongest comb's score in each, the group's comb and the pairs
+    found for it (``trial``'s ``facts``)."""
     features = diagnosis.features
-    group = record.fault_group
-    comb = (features.combs[group] if group is not None
-            else max(features.combs.values(), key=lambda c: c.score))  # fmt: skip
-    marks = "".join(
-        "x" if amb else "c" if comb.cancelled is not None and can else "."
-        for amb, can in zip(comb.ambiguous,
-                            comb.cancelled if comb.cancelled is not None else comb.ambiguous,
-                            strict=True)
-    )  # fmt: skip
-    pairs, note = features.pairs_for(comb.member) if comb.member in features.pair_searches \
-        else (None, "")  # fmt: skip
-    f, p = record.params.fault, record.params
-    truth = (f"f_r {f.resonance_hz:.0f} Hz zeta {f.damping_ratio:.3f} scatter "
-             f"{100 * f.scatter_fraction:.2f} %" if f else "healthy")  # fmt: skip
-    return (
-        f"{truth}, wander {100 * p.wander_fraction:.1f} %, window kappa "
-        f"{p.window_concentration:.1f} floor {p.window_floor:.2f}, fs {p.fs_hz:g}; gate "
-        f"{features.kurtosis_significance:.0f} sigma; bands "
-        + " ".join(f"{b[0]:.0f}-{b[1]:.0f}:{s:.2f}" for b, s in features.bands_tried)
-        + f"; comb {comb.member} {comb.n_counted}/{comb.n_usable} share {comb.fraction:.2f} "
-        f"ratios " + ",".join(f"{r:.1f}" for r in comb.ratio) + f" [{marks}] sidebands "
-        f"{comb.sidebands_hz.size}; pairs "
-        + (f"{1e3 * pairs.interval_s:.1f} ms" if pairs is not None else f"none ({note[:40]})")
-        + f"; named {diagnosis.stage} {diagnosis.member} ({diagnosis.confidence:.2f})"
-    )
+    bands = " ".join(f"{b[0]:.0f}-{b[1]:.0f}:{s:.2f}" for b, s in features.bands_tried)
+    head = f"gate {features.kurtosis_significance:.0f} sigma; bands {bands}"
+    lines = {}
+    for member in features.pair_searches:
+        comb = features.combs[member]
+        cancelled = comb.cancelled if comb.cancelled is not None else comb.ambiguous & False
+        marks = "".join("x" if amb else "c" if can else "."
+                        for amb, can in zip(comb.ambiguous, cancelled, strict=True))  # fmt: skip
+        pairs, note = features.pairs_for(member)
+        lines[member] = (
+            f"{head}; comb {member} {comb.n_counted}/{comb.n_usable} share {comb.fraction:.2f} "
+            f"ratios " + ",".join(f"{r:.1f}" for r in comb.ratio) + f" [{marks}] sidebands "
+            f"{comb.sidebands_hz.size}; pairs "
+            + (f"{1e3 * pairs.interval_s:.1f} ms" if pairs is not None else f"none ({note[:40]})")
+            + f"; named {diagnosis.stage} {diagnosis.member} ({diagnosis.confidence:.2f})"
+        )
+    return {"evidence": lines}
 
 
 def evidence_list(trials, which: str) -> str:
@@ -131,8 +124,14 @@ def evidence_list(trials, which: str) -> str:
     for t in trials:
         if t.fault_group is None or (which == "missed" and t.outcome == "correct"):
             continue
+        f, p = t.params.fault, t.params
+        truth = (f"f_r {f.resonance_hz:.0f} Hz zeta {f.damping_ratio:.3f} scatter "
+                 f"{100 * f.scatter_fraction:.2f} %, wander {100 * p.wander_fraction:.1f} %, "
+                 f"window kappa {p.window_concentration:.1f} floor {p.window_floor:.2f}, "
+                 f"fs {p.fs_hz:g}")  # fmt: skip
         head = f"{t.record_class:14s} {t.gearset_name[:8]:8s} {t.fault_group:4s} {t.outcome:10s}"
-        lines.append(f"{head} SNR imp {t.snr_impulse_db:6.1f} dB: {t.evidence}")
+        lines.append(f"{head} SNR imp {t.snr_impulse_db:6.1f} dB: {truth}; "
+                     f"{t.facts['evidence'].get(t.fault_group, '')}")  # fmt: skip
     return "\n".join(lines) or "none"
 
 
@@ -244,8 +243,8 @@ def main() -> None:
     preprocess = SEPARATIONS[args.separation]
     print(describe())
     start = time.perf_counter()
-    inspect = None if args.evidence == "none" else evidence
-    trials = run(args.per_class, args.seed, preprocess, classes, inspect)
+    facts = None if args.evidence == "none" else evidence
+    trials = run(args.per_class, args.seed, preprocess, classes, facts)
     elapsed = time.perf_counter() - start
     what = "the diagnosis" + ("" if preprocess is None else f" after {args.separation} separation")
     print(f"{len(trials)} draws (seed {args.seed}, {args.per_class} damaged per class), "
@@ -262,7 +261,7 @@ def main() -> None:
     print(by_gearset_table(trials))
     print("\nWrong gears:")
     print(wrong_gear_list(trials))
-    if inspect is not None:
+    if facts is not None:
         print(f"\nEvidence of the damaged draws ({args.evidence}):")
         print(evidence_list(trials, args.evidence))
 

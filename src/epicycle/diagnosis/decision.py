@@ -37,10 +37,21 @@ The steps are the paper's (Li et al. 2017, Section 5), each scored and kept as e
    but does not remove the name (see :func:`_member`). Intervals shorter than one strike
    (the contact duration plus the tolerance) are never measured.
 
-The confidence is the product of the three steps' scores (each in 0…1); for a healthy
-verdict it is one minus the strongest candidate's damage score, and the findings say
-which step decided: the impulsiveness gate (a comb that would count as damage is then
-reported as contradicting the verdict) or the combs.
+**The confidence.** Each deciding step measures a raw statistic (the comb's damage score;
+one minus the rival stage's share, times 0.6 when the sidebands point elsewhere; the
+interval's likelihood share, or ``FREQUENCY_ONLY_SCORE`` for a planet named by its
+frequency; for a healthy verdict one minus the strongest candidate's damage score) and
+says what kind of evidence it is (``Finding.evidence``). Its score is the probability,
+measured on drawn records of the independent gearbox model, that what the step asserts
+holds given that evidence: the record is damaged (or healthy), given that, the stage is not
+a wrong one, given that, the gear is not (:func:`calibrated`, the table of
+:mod:`epicycle.diagnosis.confidence_table`, fitted by ``benchmarks/fit_confidence.py``).
+The confidence is the product of the deciding steps' scores, so by the chain rule the
+probability that nothing the diagnosis names is wrong, and never above any one of them. It
+is relative to the draws' mix of damaged and healthy records and of conditions (see
+docs/diagnosis.md). The findings say which step decided a healthy verdict: the
+impulsiveness gate (a comb that would count as damage is then reported as contradicting
+the verdict) or the combs.
 """
 
 from __future__ import annotations
@@ -50,6 +61,7 @@ import math
 import numpy as np
 
 from epicycle.diagnosis.candidates import Candidate
+from epicycle.diagnosis.confidence_table import CONFIDENCE_TABLE
 from epicycle.diagnosis.features import (
     DETECTION_HARMONIC_SHARE,
     INTERVAL_TOLERANCE_MESH_PERIODS,
@@ -61,11 +73,16 @@ from epicycle.diagnosis.features import (
 from epicycle.diagnosis.result import Diagnosis, Finding
 from epicycle.signal.impulses import ImpulsePairs
 
-__all__ = ["DETECTION_FRACTION", "decide"]
+__all__ = ["DETECTION_FRACTION", "calibrated", "decide"]
 
 DETECTION_FRACTION = 0.3
 KURTOSIS_SIGNIFICANCE = 10.0
 HIDDEN_COMB_CONFIDENCE = 0.5
+# A healthy verdict of the combs on a record this impulsive (kurtogram maximum in σ of
+# Gaussian noise's) is its own kind of evidence: something struck that no comb explains. On
+# the calibration's fit draws (seed 12) 18 % of such verdicts were misses against 7 % below
+# (20 % and 7 % on the check seed); a decade of the gate's 10.
+STRONGLY_IMPULSIVE_SIGMAS = 100.0
 BASELINE_GAIN = 2.0
 # Sideband energy over the local floor that counts as present: noise alone gives about
 # +5 dB (each line is the largest of a few bins measured against a median).
@@ -79,6 +96,39 @@ FREQUENCY_ONLY_SCORE = 0.7
 # What the sidebands say about which of the gears sharing a shaft rate (in different
 # stages) is damaged, when one stage's sidebands stand clearly above the others'.
 SIDEBAND_MEMBER_SCORE = 0.8
+
+
+def calibrated(step: str, kind: str, statistic: float, table=CONFIDENCE_TABLE) -> float:
+    """The probability that what a deciding step asserts holds, from its raw statistic.
+
+    ``table`` maps (step, kind of evidence) to blocks (lower and upper edge of the
+    statistic, probability, right, drawn) fitted on drawn records
+    (:mod:`epicycle.diagnosis.confidence_table`). The draws say nothing beyond what they
+    drew: a kind of evidence they never produced keeps its raw statistic as its score, and
+    a statistic below every one drawn keeps it when it is lower than the first block's.
+
+    >>> table = {("x", "y"): ((0.2, 0.5, 0.1, 0, 8), (0.5, math.inf, 0.9, 8, 8))}
+    >>> calibrated("x", "y", 0.3, table), calibrated("x", "y", 0.7, table)
+    (0.1, 0.9)
+    >>> calibrated("x", "y", 0.05, table), calibrated("x", "a kind never drawn", 0.7, table)
+    (0.05, 0.7)
+    """
+    blocks = table.get((step, kind))
+    if not blocks:
+        return statistic
+    if statistic < blocks[0][0]:
+        return min(statistic, blocks[0][2])
+    return next(block[2] for block in blocks if statistic < block[1] or block is blocks[-1])
+
+
+def _scored(step: str, kind: str, statistic: float) -> dict:
+    """A deciding finding's score and evidence (the keyword arguments of ``Finding``)."""
+    return {"score": calibrated(step, kind, statistic), "evidence": (kind, statistic)}
+
+
+def _confidence_of(findings) -> float:
+    """The product of the deciding findings' scores (those with ``evidence``)."""
+    return math.prod(f.score for f in findings if f.evidence is not None)
 
 
 def _damage_score(comb: HarmonicComb) -> float:
@@ -153,6 +203,13 @@ def _healthy(
     """
     strongest = max(features.combs.values(), key=_damage_score)
     score = _damage_score(strongest)
+    if gate_decided:
+        kind = "gate"
+    elif features.kurtosis_significance < STRONGLY_IMPULSIVE_SIGMAS:
+        kind = "combs"
+    else:
+        kind = "combs, strongly impulsive"
+    scored = _scored("healthy", kind, 1.0 - score)
     would_count = _detected(strongest, base.get(strongest.member))
     needs = (
         f"damage needs at least {DETECTION_HARMONIC_SHARE:.0%} of the usable harmonics and "
@@ -169,7 +226,7 @@ def _healthy(
                 else "it does not count as damage either, which agrees"
             )
             + f"; its damage score {score:.2f} leaves the verdict at confidence "
-            f"{1.0 - score:.2f}"
+            f"{scored['score']:.2f}"
         )
         supports: bool = not would_count
     else:
@@ -178,8 +235,8 @@ def _healthy(
             f"in the envelope: the strongest comb, {_comb_words(strongest)} ({needs})"
         )
         supports = True
-    findings.append(Finding("damage", statement, supports=supports, score=1.0 - score))
-    confidence = 1.0 - score
+    findings.append(Finding("damage", statement, supports=supports, **scored))
+    confidence = _confidence_of(findings)
     hidden = _hidden_combs(features) if not gate_decided else []
     if hidden:
         confidence = min(confidence, HIDDEN_COMB_CONFIDENCE)
@@ -289,7 +346,7 @@ def decide(
             f"{' and '.join(c.member for c in group)}, holding {100 * comb.fraction:.1f} % "
             f"of the envelope's line power{gain}",
             supports=True,
-            score=detect_score,
+            **_scored("damage", "comb", detect_score),
         )
     )
     others = [c for c in detected if c not in group and not set(c.stages) & set(best.stages)]
@@ -299,6 +356,9 @@ def decide(
         stage_score = max(0.0, 1.0 - rival / detect_score)
     stages = sorted({s for c in group for s in c.stages})
     stage = stages[0] if len(stages) == 1 else None
+    sideband_findings: list[Finding] = []
+    sideband_factor = _sideband_evidence(features, group, baseline, sideband_findings)
+    sideband_kind = {True: "sidebands back it", None: "no sidebands", False: "sidebands against"}
     findings.append(
         Finding(
             "stage",
@@ -311,12 +371,15 @@ def decide(
                 else ""
             ),
             supports=not others,
-            score=stage_score,
+            **_scored(
+                "stage",
+                sideband_kind[sideband_findings[0].supports],
+                stage_score * sideband_factor,
+            ),
         )
     )
-
-    stage_score *= _sideband_evidence(features, group, baseline, findings)
-    member, member_score = _member(features, group, findings)
+    findings.extend(sideband_findings)
+    member = _member(features, group, findings)
     if member is not None:
         chosen = features.candidates[member]
         stage = chosen.stages[0] if len(chosen.stages) == 1 else None
@@ -325,7 +388,7 @@ def decide(
         verdict="damaged",
         stage=stage,
         member=member,
-        confidence=detect_score * stage_score * member_score,
+        confidence=_confidence_of(findings),
         findings=tuple(findings),
         features=features,
         pairs=pairs,
@@ -445,15 +508,13 @@ def _member_by_sidebands(
             f"and {rest:.1f} dB at most around the other's: {stage_of[best]}, the gear of "
             f"stage {best}",
             supports=True,
-            score=SIDEBAND_MEMBER_SCORE,
+            **_scored("member", "sidebands", SIDEBAND_MEMBER_SCORE),
         )
     )
     return stage_of[best]
 
 
-def _member(
-    features: Features, group: list[Candidate], findings: list[Finding]
-) -> tuple[str | None, float]:
+def _member(features: Features, group: list[Candidate], findings: list[Finding]) -> str | None:
     """Which gear of a group with one fault frequency: by the impulse-pair interval.
 
     The interval is only needed, and only trusted to *name* a gear, when several gears
@@ -471,21 +532,21 @@ def _member(
     planets = [c for c in group if c.kind == "planet"]
     pairs, note = _group_pairs(features, group)
     if len(group) == 1 and not planets:
-        return group[0].member, 1.0
+        return group[0].member
     if not planets:
         by_stage = _member_by_sidebands(features, group, findings)
         if by_stage is not None:
-            return by_stage, SIDEBAND_MEMBER_SCORE
+            return by_stage
         findings.append(
             Finding(
                 "member",
                 f"{', '.join(c.member for c in group)} share the fault frequency and make no "
                 "impulse pairs to tell them apart: the gear is left open",
                 supports=False,
-                score=1.0 / len(group),
+                **_scored("member", "open", 1.0 / len(group)),
             )
         )
-        return None, 1.0 / len(group)
+        return None
     too_short = _unmeasurable(planets)
     if pairs is not None and too_short:
         pairs, note = None, too_short
@@ -505,20 +566,20 @@ def _member(
                     f"{group[0].member} is the only gear with this fault frequency and is named "
                     f"from it alone; no impulse pairs to confirm it: {note}",
                     supports=False,
-                    score=FREQUENCY_ONLY_SCORE,
+                    **_scored("member", "frequency", FREQUENCY_ONLY_SCORE),
                 )
             )
-            return group[0].member, FREQUENCY_ONLY_SCORE
+            return group[0].member
         findings.append(
             Finding(
                 "member",
                 f"{', '.join(c.member for c in group)} share the fault frequency and no "
                 f"impulse pairs were found to tell them apart ({note}): the gear is left open",
                 supports=False,
-                score=1.0 / len(group),
+                **_scored("member", "open", 1.0 / len(group)),
             )
         )
-        return None, 1.0 / len(group)
+        return None
     likelihood = _interval_likelihoods(pairs, planets)
     member = max(likelihood, key=likelihood.__getitem__)
     total = sum(likelihood.values())
@@ -553,8 +614,13 @@ def _member(
                 "with this fault frequency and is named from it alone (the mismatch speaks "
                 "against the interval measurement, not against the gear)"
             )
-        findings.append(Finding("member", measured + verdict, supports=matched, score=score))
-        return member, score
+        kind = "frequency and interval" if matched else "frequency"
+        findings.append(
+            Finding(
+                "member", measured + verdict, supports=matched, **_scored("member", kind, score)
+            )
+        )
+        return member
     score = (fit / total if total > 0 else 0.0) * agreement
     if not matched:
         findings.append(
@@ -563,9 +629,11 @@ def _member(
                 measured + f" — the interval matches none of them within "
                 f"{INTERVAL_MATCH_SIGMAS:g} σ: the gear is left open",
                 supports=False,
-                score=1.0 / len(group),
+                **_scored("member", "open", 1.0 / len(group)),
             )
         )
-        return None, 1.0 / len(group)
-    findings.append(Finding("member", measured, supports=True, score=min(1.0, score)))
-    return member, min(1.0, score)
+        return None
+    findings.append(
+        Finding("member", measured, supports=True, **_scored("member", "interval", min(1.0, score)))
+    )
+    return member
