@@ -4,6 +4,7 @@ size and where it is in the load zone), entered as a force on the bearing's body
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -69,10 +70,76 @@ def test_each_strike_delivers_the_support_its_element_loses_whatever_the_step(ri
     layout = rig.bearings["mb"]
     # an outer-race defect of a shaft bearing stands at the centre of the load zone
     one = _crossing_impulse(force, 1.0, layout.element_diameter_m / 2 * (1 + layout.gamma))
+    impact, _ = force.exit_impact(1.0)
     times = force.strike_times(-force.crossing_s - 1e-4, 0.05)
     for h in (1e-5, 3.3e-5, 1e-4):
         history = force.history(0.0, h, round(0.05 / h) + 1)
-        assert history.sum() * h == pytest.approx(len(times) * one, rel=0.03)
+        assert history.sum() * h == pytest.approx(len(times) * (one - impact), rel=0.03)
+
+
+def _exit_jump(force, cos_psi, radius_m, points=400_001):
+    """(Δv, x_e) read off the element's centre path p(x) = min(s(x), δ cos ψ) on a fine
+    grid: the largest sudden turn of its radial velocity v dp/dx from down to up."""
+    fault = force.fault
+    speed = fault.width_m / force.crossing_s
+    x = np.linspace(0.0, fault.width_m, points)
+    u = np.minimum(x, fault.width_m - x)
+    path = np.minimum(
+        np.minimum(fault.depth_m, u * u / (2 * radius_m)), force.deflection_m * cos_psi
+    )
+    slope = np.diff(path) / np.diff(x)
+    # across a few grid intervals, so that a kink between two points is seen whole; only a
+    # turn to going up (away from the defect) is the edge's doing, a stop going down is not
+    turn = np.where(slope[4:] < 0.0, slope[:-4] - slope[4:], 0.0)
+    k = int(np.argmax(turn))
+    return speed * turn[k], x[k + 2]
+
+
+@pytest.mark.parametrize(
+    ("spec", "case"),
+    [
+        ("bearing_outer:pb_1:width=2mm", "floats in the spall, meets the edge"),
+        ("bearing_outer:mb:width=0.2mm", "touches both edges at the middle"),
+        ("bearing_outer:pb_1:width=2mm:depth=1um", "lands on the spall's floor"),
+        ("bearing_inner:pb_1:width=1mm", "inner race, smaller radius"),
+    ],
+)
+def test_the_trailing_edge_gives_the_leaving_element_its_momentum(rig, spec, case):
+    force = _force(rig, spec)
+    bearing = rig.bearings[spec.split(":")[1].split("_")[0]]
+    d = bearing.element_diameter_m
+    sign = 1 if spec.startswith("bearing_outer") else -1
+    radius = d / 2 * (1 + sign * bearing.gamma)
+    # a steel element: a 7.94 mm ball 2.05 g, a 6 mm roller as long as it is wide 1.33 g
+    mass = 7850 * math.pi * d**3 / (6 if bearing.elements == "balls" else 4)
+    assert force.element_mass_kg == pytest.approx(mass)
+    assert mass == pytest.approx(2.05e-3 if bearing.elements == "balls" else 1.33e-3, rel=0.01)
+    speed = force.fault.width_m / force.crossing_s
+    for cos_psi in (1.0, 0.4):
+        jump, where = _exit_jump(force, cos_psi, radius)
+        impulse, after = force.exit_impact(cos_psi)
+        assert impulse == pytest.approx(mass * jump, rel=1e-3), case
+        assert after == pytest.approx(where / speed, rel=1e-3), case
+    # an element outside the load zone is not pressed: nothing strikes
+    assert force.exit_impact(-0.2)[0] == 0.0
+
+
+def test_the_exit_impact_lands_whole_in_the_step_of_its_instant(rig):
+    # an outer-race defect of a shaft bearing stands at the centre of the load zone
+    force = _force(rig, "bearing_outer:mb:width=2mm")
+    h, steps = 2e-6, 10_000
+    # the strikes as the history draws them (from a crossing and a step before its start)
+    times = force.strike_times(-force.crossing_s - h, steps * h)
+    entry = times[times > 0.0][0]
+    impulse, after = force.exit_impact(1.0)
+    history = force.history(0.0, h, steps)
+    # the same defect with a massless element: the support it loses, and no impact
+    massless = dataclasses.replace(force, element_mass_kg=0.0).history(0.0, h, steps)
+    impact = history - massless
+    step = round((entry + after) / h)
+    assert impact[step] * h == pytest.approx(-impulse)
+    assert np.count_nonzero(impact[: step + round(1.0 / force.defect_hz / h / 2)]) == 1
+    assert impulse > 0.0
 
 
 def test_the_elements_share_the_load_as_stribeck_found():

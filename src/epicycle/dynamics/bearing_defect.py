@@ -29,8 +29,21 @@ al. 2015, MSSP 50–51):
   ΔF = Q_max [cos^n ψ − max(0, cos ψ − s/δ_r)^n] of its support while it crosses: a force
   along the load direction lasting w / v, v = π · BSF · d the speed of the rolling surfaces
   relative to each other (the same at both races). An element's defect meets the outer and
-  the inner race in turn. The force is quasi-static: the element's own inertia and the
-  impact as it leaves the defect (which rings higher frequencies) are not modelled.
+  the inner race in turn.
+* **The impact as it leaves the defect** (the exit "impulse" of Epps 1991, against the
+  entry's "step"; Sawalhi & Randall 2008, Part II): the element's centre follows the path
+  p(x) = min(s(x), δ_r cos ψ) (where it no longer touches the defective race it floats,
+  held by the other). Entering, the path falls away from the element and nothing strikes;
+  leaving, the trailing edge meets it where its centre is deepest, s₀ = min(h, (w/2)²/2R,
+  δ_r cos ψ), at u_e = √(2 R s₀) from the edge, and turns its radial velocity at once from
+  that of the path before (0, or v w/2R down for an element touching both edges) to
+  v u_e/R up: Δv = v u_e/R, twice that when u_e = w/2. The edge gives the element that
+  momentum, J = m_e Δv, in the Hertzian contact's time (microseconds, inside one step), a
+  force pushing the races apart (against ΔF) at t_entry + (w − u_e)/v; the re-stressing
+  that follows is ΔF's quasi-static climb back, over √(2 R δ_r cos ψ)/v. m_e is a steel
+  element (7850 kg/m³): a ball π d³/6, a roller π d² L/4 with L = d (the description gives
+  no roller length). The races' own masses are left out of the impact (the element, far
+  lighter, takes it).
 * **Load zone.** The defect's part turns through the load zone at its speed relative to the
   load frame (the housing for a shaft bearing, the carrier for a planet bearing;
   :meth:`~epicycle.gearset.bearings.BearingFrequencies.modulation_hz`), starting at the
@@ -71,8 +84,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "LOAD_ZONE_EXPONENT",
+    "STEEL_DENSITY_KG_M3",
     "BearingForce",
     "bearing_forces",
+    "element_mass_kg",
     "load_zone_integral",
     "load_zone_weight",
 ]
@@ -80,6 +95,9 @@ __all__ = [
 #: Exponent of the load–deflection relation of line contact (rollers), Harris & Kotzalas
 #: (2007): Q ∝ δ^(10/9); balls take 3/2 (BearingLayout.contact_exponent).
 LOAD_ZONE_EXPONENT = 10.0 / 9.0
+
+#: Density of the rolling elements' bearing steel (kg/m³).
+STEEL_DENSITY_KG_M3 = 7850.0
 
 #: Points at which each strike's drop into the defect is sampled across the crossing.
 _CROSSING_POINTS = 65
@@ -132,6 +150,10 @@ class BearingForce:
         δ_r, the bearing's static radial deflection under its load (m).
     crossing_s
         How long an element takes to cross the defect, w / v (s).
+    element_mass_kg
+        m_e, the mass of one rolling element (kg).
+    radii_m
+        R, the contact's equivalent radius at each race the strikes meet in turn (m).
     drops_m
         The element's drop into the defect s(x) at :data:`_CROSSING_POINTS` points across
         the crossing, one row per race the strikes meet in turn (two for an element's
@@ -148,6 +170,8 @@ class BearingForce:
     deflection_m: float
     crossing_s: float
     drops_m: NDArray[np.float64]
+    element_mass_kg: float
+    radii_m: tuple[float, ...]
 
     def strike_times(self, start_s: float, end_s: float) -> NDArray[np.float64]:
         """Instants in [start_s, end_s) at which an element enters the defect, with the
@@ -169,6 +193,22 @@ class BearingForce:
         left = np.maximum(0.0, cos_psi - drop / self.deflection_m)
         return self.peak_element_load_n * (cos_psi**n - left**n)
 
+    def exit_impact(self, cos_psi: float, strike: int = 0) -> tuple[float, float]:
+        """The impact as the element leaves the defect: (J, when) — the momentum m_e Δv the
+        trailing edge gives it (N·s, pushing the races apart) and how long after the
+        element's entry (s); (0, crossing) for an unloaded element."""
+        if cos_psi <= 0.0:
+            return 0.0, self.crossing_s
+        fault, radius = self.fault, self.radii_m[strike % len(self.radii_m)]
+        half = fault.width_m / 2.0
+        deepest = min(fault.depth_m, half * half / (2.0 * radius), self.deflection_m * cos_psi)
+        meets = math.sqrt(2.0 * radius * deepest)
+        speed = fault.width_m / self.crossing_s
+        # an element touching both edges was still going down the leading one
+        turns = 2.0 if math.isclose(meets, half, rel_tol=1e-12) else 1.0
+        impulse = self.element_mass_kg * turns * speed * meets / radius
+        return impulse, (fault.width_m - meets) / speed
+
     @property
     def peak_force_n(self) -> float:
         """The largest ΔF of a strike, at the centre of the load zone (N)."""
@@ -177,7 +217,8 @@ class BearingForce:
     def history(self, t0: float, h: float, steps: int) -> NDArray[np.float64]:
         """The force along the load direction averaged over each step around
         t0 + s·h, s = 0 … steps − 1 (N): each strike's ΔF integrated over the step, so a
-        strike delivers its impulse in full whatever the step."""
+        strike delivers its impulse in full whatever the step; the exit impact, far shorter
+        than a step, falls whole in the step of its instant."""
         out = np.zeros(steps)
         tau = self.crossing_s
         times = self.strike_times(t0 - tau - h, t0 + steps * h)
@@ -198,20 +239,36 @@ class BearingForce:
             edges = t0 + h * (np.arange(first, last + 1) - 0.5) - t_k
             delivered = np.interp(edges, across, impulse, left=0.0, right=impulse[-1])
             out[first:last] += np.diff(delivered) / h
+            impulse_exit, after = self.exit_impact(float(c), k)
+            step = round((t_k + after - t0) / h)
+            if 0 <= step < steps:
+                out[step] -= impulse_exit / h
         return out
 
 
-def _drops(layout: BearingLayout, fault: BearingDefect) -> NDArray[np.float64]:
-    """s(x) of each race the defect meets (see the module's docstring)."""
+def _radii(layout: BearingLayout, fault: BearingDefect) -> tuple[float, ...]:
+    """R of each race the defect meets in turn: (d/2)(1 ± γ)."""
     radius = layout.element_diameter_m / 2.0
-    equivalent = {"outer": (radius * (1.0 + layout.gamma),),
-                  "inner": (radius * (1.0 - layout.gamma),)}  # fmt: skip
-    equivalent["element"] = equivalent["outer"] + equivalent["inner"]
+    outer, inner = (radius * (1.0 + layout.gamma),), (radius * (1.0 - layout.gamma),)
+    return {"outer": outer, "inner": inner, "element": outer + inner}[fault.location]
+
+
+def _drops(radii: tuple[float, ...], fault: BearingDefect) -> NDArray[np.float64]:
+    """s(x) of each race the defect meets (see the module's docstring)."""
     x = np.linspace(0.0, fault.width_m, _CROSSING_POINTS)
     edge = np.minimum(x, fault.width_m - x)
-    return np.array(
-        [np.minimum(fault.depth_m, edge**2 / (2.0 * r)) for r in equivalent[fault.location]]
-    )
+    return np.array([np.minimum(fault.depth_m, edge**2 / (2.0 * r)) for r in radii])
+
+
+def element_mass_kg(diameter_m: float, elements: str = "rollers") -> float:
+    """m_e of one steel element of ``diameter_m``: a ball π d³/6, a roller π d² L/4 with
+    L = d (kg).
+
+    >>> round(element_mass_kg(0.01, "balls") * 1e3, 2), round(element_mass_kg(0.01) * 1e3, 2)
+    (4.11, 6.17)
+    """
+    volume = math.pi * diameter_m**3 / (6.0 if elements == "balls" else 4.0)
+    return STEEL_DENSITY_KG_M3 * volume
 
 
 def _direction(x: float, y: float) -> tuple[float, float]:
@@ -239,6 +296,7 @@ def _placed(
     part = {"outer": frequencies.outer_hz, "inner": frequencies.inner_hz,
             "element": frequencies.cage_hz}[fault.location]  # fmt: skip
     surface_speed = math.pi * frequencies.bsf_hz * layout.element_diameter_m
+    radii = _radii(layout, fault)
     return BearingForce(
         fault,
         pattern,
@@ -249,7 +307,9 @@ def _placed(
         peak_element_load_n=load,
         deflection_m=delta,
         crossing_s=fault.width_m / surface_speed,
-        drops_m=_drops(layout, fault),
+        drops_m=_drops(radii, fault),
+        element_mass_kg=element_mass_kg(layout.element_diameter_m, layout.elements),
+        radii_m=radii,
     )
 
 
