@@ -43,7 +43,8 @@ al. 2015, MSSP 50–51):
   that follows is ΔF's quasi-static climb back, over √(2 R δ_r cos ψ)/v. m_e is a steel
   element (7850 kg/m³): a ball π d³/6, a roller π d² L/4 with L = d (the description gives
   no roller length). The races' own masses are left out of the impact (the element, far
-  lighter, takes it).
+  lighter, takes it). The element is taken to stop where it floats; its inertia elsewhere
+  (entering, it follows the path easily) and the corner's own compliance are not modelled.
 * **Load zone.** The defect's part turns through the load zone at its speed relative to the
   load frame (the housing for a shaft bearing, the carrier for a planet bearing;
   :meth:`~epicycle.gearset.bearings.BearingFrequencies.modulation_hz`), starting at the
