@@ -1,6 +1,7 @@
 """A localized bearing defect: strikes at its defect frequency with random slip, each the
 support an element loses as it crosses the defect (from the bearing's load, the defect's
-size and where it is in the load zone), entered as a force on the bearing's body."""
+size and where it is in the load zone) and the impact of the trailing edge as it leaves,
+entered as a force on the bearing's body."""
 
 from __future__ import annotations
 
