@@ -12,6 +12,14 @@ noise-free signal, and to the impulse train alone), and the false alarms on heal
     python benchmarks/bench_independent_records.py --per-class 60 --seed 7
     python benchmarks/bench_independent_records.py --separation cepstral
     python benchmarks/bench_independent_records.py --classes wander --per-class 40
+    python benchmarks/bench_independent_records.py --per-class 16 --classes wide planet_pass \
+        --evidence missed
+
+``--classes`` diagnoses only those classes' draws (the others are still drawn, so that the
+draws are the ones of a full run); ``--evidence missed`` (or ``all``) prints, for each such
+damaged draw, what each step of the diagnosis saw: the kurtosis gate, the bands tried, the
+damaged planet's comb (each harmonic's peak over its floor; ``x`` on a healthy line, ``c``
+cancelled by the pair) and the pairs.
 
 ``--separation`` passes every record through one of ``epicycle.signal.separation``'s
 functions before the diagnosis: ``cepstral`` (cepstral pre-whitening) or
@@ -43,7 +51,7 @@ from machine import describe
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from synth.gearbox_model import CLASSES, trial  # noqa: E402
+from synth.gearbox_model import CLASSES, draw_parameters, trial  # noqa: E402
 
 DAMAGED = ("correct", "stage_only", "unlocated", "wrong_gear", "missed")
 # SNR bins (dB), upper edges open: the impulse train's SNR spans far lower than the whole's
@@ -64,24 +72,67 @@ def gear_sets():
     return [(li, ("p1", "p2s", "p2r")), (simple, ("p",))]
 
 
-def run(per_class: int, seed: int, preprocess=None, classes=CLASSES):
+def run(per_class: int, seed: int, preprocess=None, classes=CLASSES, facts=None):
     """Per class: ``per_class`` damaged draws, alternating the two gear sets (li2017's
     groups in turn), and ``per_class`` healthy draws of the classes that change a
-    healthy record."""
+    healthy record. Only ``classes`` are diagnosed; the others' parameters are drawn all
+    the same, so that every draw is the one of a run of all classes (``facts``: what
+    else to keep of each diagnosis, see ``trial``)."""
     rng = np.random.default_rng(seed)
     sets = gear_sets()
     trials = []
-    for record_class in classes:
-        for i in range(per_class):
-            gs, groups = sets[i % 2]
-            group = groups[(i // 2) % len(groups)]
-            trials.append(trial(rng, gs, record_class, fault_group=group, preprocess=preprocess))
+    for record_class in CLASSES:
+        jobs = [(*sets[i % 2], i) for i in range(per_class)]
+        draws = [(gs, groups[(i // 2) % len(groups)]) for gs, groups, i in jobs]
         if record_class in HEALTHY_CLASSES:
-            for i in range(per_class):
-                gs, _ = sets[i % 2]
-                trials.append(trial(rng, gs, record_class, fault_group=None,
-                                    preprocess=preprocess))  # fmt: skip
+            draws += [(gs, None) for gs, _, _ in jobs]
+        for gs, group in draws:
+            if record_class not in classes:
+                draw_parameters(rng, gs, record_class, fault_group=group)
+                continue
+            trials.append(trial(rng, gs, record_class, fault_group=group,
+                                preprocess=preprocess, facts=facts))  # fmt: skip
     return trials
+
+
+def evidence(diagnosis) -> dict:
+    """What each step saw of a record, one line per planet group: the kurtosis gate, the
+    bands tried with the strongest comb's score in each, the group's comb and the pairs
+    found for it (``trial``'s ``facts``)."""
+    features = diagnosis.features
+    bands = " ".join(f"{b[0]:.0f}-{b[1]:.0f}:{s:.2f}" for b, s in features.bands_tried)
+    head = f"gate {features.kurtosis_significance:.0f} sigma; bands {bands}"
+    lines = {}
+    for member in features.pair_searches:
+        comb = features.combs[member]
+        cancelled = comb.cancelled if comb.cancelled is not None else comb.ambiguous & False
+        marks = "".join("x" if amb else "c" if can else "."
+                        for amb, can in zip(comb.ambiguous, cancelled, strict=True))  # fmt: skip
+        pairs, note = features.pairs_for(member)
+        lines[member] = (
+            f"{head}; comb {member} {comb.n_counted}/{comb.n_usable} share {comb.fraction:.2f} "
+            f"ratios " + ",".join(f"{r:.1f}" for r in comb.ratio) + f" [{marks}] sidebands "
+            f"{comb.sidebands_hz.size}; pairs "
+            + (f"{1e3 * pairs.interval_s:.1f} ms" if pairs is not None else f"none ({note[:40]})")
+            + f"; named {diagnosis.stage} {diagnosis.member} ({diagnosis.confidence:.2f})"
+        )
+    return {"evidence": lines}
+
+
+def evidence_list(trials, which: str) -> str:
+    lines = []
+    for t in trials:
+        if t.fault_group is None or (which == "missed" and t.outcome == "correct"):
+            continue
+        f, p = t.params.fault, t.params
+        truth = (f"f_r {f.resonance_hz:.0f} Hz zeta {f.damping_ratio:.3f} scatter "
+                 f"{100 * f.scatter_fraction:.2f} %, wander {100 * p.wander_fraction:.1f} %, "
+                 f"window kappa {p.window_concentration:.1f} floor {p.window_floor:.2f}, "
+                 f"fs {p.fs_hz:g}")  # fmt: skip
+        head = f"{t.record_class:14s} {t.gearset_name[:8]:8s} {t.fault_group:4s} {t.outcome:10s}"
+        lines.append(f"{head} SNR imp {t.snr_impulse_db:6.1f} dB: {truth}; "
+                     f"{t.facts['evidence'].get(t.fault_group, '')}")  # fmt: skip
+    return "\n".join(lines) or "none"
 
 
 def _percent(part: int, whole: int) -> str:
@@ -184,13 +235,16 @@ def main() -> None:
         nargs="+",
         choices=CLASSES,
         default=list(CLASSES),
-        help="draw only these classes (the draws then differ from a full run's)",
+        help="diagnose only these classes (the others drawn all the same: a full run's draws)",
     )
+    parser.add_argument("--evidence", choices=("none", "missed", "all"), default="none")
     args = parser.parse_args()
+    classes = tuple(args.classes)
     preprocess = SEPARATIONS[args.separation]
     print(describe())
     start = time.perf_counter()
-    trials = run(args.per_class, args.seed, preprocess, tuple(args.classes))
+    facts = None if args.evidence == "none" else evidence
+    trials = run(args.per_class, args.seed, preprocess, classes, facts)
     elapsed = time.perf_counter() - start
     what = "the diagnosis" + ("" if preprocess is None else f" after {args.separation} separation")
     print(f"{len(trials)} draws (seed {args.seed}, {args.per_class} damaged per class), "
@@ -207,6 +261,9 @@ def main() -> None:
     print(by_gearset_table(trials))
     print("\nWrong gears:")
     print(wrong_gear_list(trials))
+    if facts is not None:
+        print(f"\nEvidence of the damaged draws ({args.evidence}):")
+        print(evidence_list(trials, args.evidence))
 
 
 if __name__ == "__main__":
