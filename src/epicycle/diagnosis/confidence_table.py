@@ -16,22 +16,23 @@ than any drawn) keeps its raw value if that is lower; the last block reaches bey
 import math
 
 CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, float, int, int], ...]] = {
-    ("damage", "comb"): ((0.3, math.inf, 0.994, 165, 165),),
+    ("damage", "comb"): ((0.5, math.inf, 0.9944, 175, 175),),
     ("healthy", "combs"): (
-        (0.6, 0.8, 0.2, 0, 3),
-        (0.8, 0.9, 0.6364, 6, 9),
-        (0.9, math.inf, 0.9524, 159, 166),
+        (0.5, 0.6, 0.3333, 0, 1),
+        (0.6, 0.7, 0.5714, 3, 5),
+        (0.7, math.inf, 0.9532, 162, 169),
     ),
     ("healthy", "combs, strongly impulsive"): (
-        (0.5, 0.98, 0.1111, 0, 7),
-        (0.98, math.inf, 0.8933, 66, 73),
+        (0.5, 0.8, 0.3333, 0, 1),
+        (0.8, 0.98, 0.5, 1, 2),
+        (0.98, math.inf, 0.9167, 65, 70),
     ),
-    ("healthy", "gate"): ((0.98, math.inf, 0.9091, 9, 9),),
-    ("member", "frequency"): ((0.7, math.inf, 0.8889, 7, 7),),
-    ("member", "frequency and interval"): ((0.98, math.inf, 0.9902, 100, 100),),
-    ("member", "interval"): ((0.98, math.inf, 0.9828, 56, 56),),
-    ("member", "open"): ((0.5, math.inf, 0.75, 2, 2),),
-    ("stage", "no sidebands"): ((0.98, math.inf, 0.9737, 36, 36),),
-    ("stage", "sidebands against"): ((0.6, math.inf, 0.9333, 13, 13),),
-    ("stage", "sidebands back it"): ((0.98, math.inf, 0.9915, 116, 116),),
+    ("healthy", "gate"): ((0.5, math.inf, 0.9091, 9, 9),),
+    ("member", "frequency"): ((0.7, math.inf, 0.9231, 11, 11),),
+    ("member", "frequency and interval"): ((0.98, math.inf, 0.9906, 104, 104),),
+    ("member", "interval"): ((0.98, math.inf, 0.9831, 57, 57),),
+    ("member", "open"): ((0.5, math.inf, 0.8, 3, 3),),
+    ("stage", "no sidebands"): ((0.5, math.inf, 0.9737, 36, 36),),
+    ("stage", "sidebands against"): ((0.3, math.inf, 0.9333, 13, 13),),
+    ("stage", "sidebands back it"): ((0.4, math.inf, 0.9922, 126, 126),),
 }
