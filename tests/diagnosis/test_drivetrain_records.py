@@ -4,7 +4,8 @@ stage; the healthy drivetrain healthy (issue 13, "What it must show"); a spall o
 race of the motor shaft's bearing named with its stage, bearing and race. A planet bearing's
 spall, its force following from the load its rollers carry, is named with its stage, its
 bearing and its race in a noise-free record; at 0 dB it is too weak to be seen, and is then
-called healthy, never another component."""
+called healthy, never another component. An inner-race spall of the motor shaft's bearing, whose
+strikes the shaft rate modulates, is never named as the pinion on that shaft."""
 
 from __future__ import annotations
 
@@ -103,3 +104,25 @@ def test_a_shaft_bearing_spall_is_named_with_its_stage_bearing_and_race_at_0_db(
 def test_the_healthy_drivetrain_with_a_shaft_bearing_is_healthy_at_0_db(motor_rig):
     diagnosis = diagnose_channel(motor_rig, _record(motor_rig, None), CHANNEL, SNR_DB, seed=1)
     assert diagnosis.verdict == "healthy"
+
+
+@pytest.fixture(scope="module")
+def motor_inner_spalled(motor_rig):
+    # a 1 mm spall on the inner race of the motor's ball bearing: it turns with the shaft
+    # through the load zone, so its strikes, at BPFI 135.4 Hz, are modulated at the shaft
+    # rate and put lines at the shaft's harmonics, the motor pinion m1's fault comb
+    return _record(motor_rig, "bearing_inner:mb:width=1mm")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("snr_db", [10.0, 0.0])
+@pytest.mark.parametrize("channel", ["rot_acc:r", "housing_acc"])
+def test_a_motor_bearing_inner_race_spall_is_never_named_as_the_pinion_on_its_shaft(
+    motor_rig, motor_inner_spalled, channel, snr_db
+):
+    diagnosis = diagnose_channel(motor_rig, motor_inner_spalled, channel, snr_db, seed=1)
+    # healthy when too weak to see; else stage 0 with the bearing, or the part left open
+    # between it and m1, never m1 by itself
+    assert diagnosis.verdict == "healthy" or (
+        diagnosis.stage == "0" and diagnosis.member in ("mb.inner", None)
+    )

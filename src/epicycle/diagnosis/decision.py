@@ -96,6 +96,9 @@ FREQUENCY_ONLY_SCORE = 0.7
 # What the sidebands say about which of the gears sharing a shaft rate (in different
 # stages) is damaged, when one stage's sidebands stand clearly above the others'.
 SIDEBAND_MEMBER_SCORE = 0.8
+# Harmonics of a bearing's own defect frequency (BPFI's, which no gear makes) that must
+# stand for the shaft-rate comb of a gear on its shaft to be shared evidence between them.
+SHARED_SHAFT_BEARING_HARMONICS = 2
 
 
 def calibrated(step: str, kind: str, statistic: float, table=CONFIDENCE_TABLE) -> float:
@@ -327,6 +330,7 @@ def decide(
 
     resolution = 1.0 / features.duration_s
     best = max(detected, key=lambda c: _damage_score(features.combs[c.member]))
+    best, open_with = _shaft_bearing_over_gear(features, best, base, resolution, findings)
     comb = features.combs[best.member]
     detect_score = _damage_score(comb)
     gain = ""
@@ -354,7 +358,7 @@ def decide(
     if others:
         rival = max(_damage_score(features.combs[c.member]) for c in others)
         stage_score = max(0.0, 1.0 - rival / detect_score)
-    stages = sorted({s for c in group for s in c.stages})
+    stages = sorted({s for c in [*group, *([open_with] if open_with else [])] for s in c.stages})
     stage = stages[0] if len(stages) == 1 else None
     sideband_findings: list[Finding] = []
     sideband_factor = _sideband_evidence(features, group, baseline, sideband_findings)
@@ -379,7 +383,7 @@ def decide(
         )
     )
     findings.extend(sideband_findings)
-    member = _member(features, group, findings)
+    member = None if open_with is not None else _member(features, group, findings)
     if member is not None:
         chosen = features.candidates[member]
         stage = chosen.stages[0] if len(chosen.stages) == 1 else None
@@ -395,6 +399,67 @@ def decide(
         pairs_note=note,
         **context,
     )
+
+
+def _modulating_bearings(features: Features, gear: Candidate, resolution_hz: float):
+    """The bearing defects whose modulation rate is ``gear``'s fault frequency: the inner
+    race of a bearing on the gear's shaft turns with it through the load zone, so its
+    strikes put lines at the shaft's harmonics, the gear's whole comb, as well as at
+    BPFI ± k·f_shaft."""
+    return [
+        c
+        for c in features.candidates.values()
+        if c.kind == "bearing"
+        and any(abs(rate - gear.fault_hz) < resolution_hz for rate in c.modulation_hz)
+    ]
+
+
+def _shaft_bearing_over_gear(
+    features: Features,
+    best: Candidate,
+    base: dict[str, HarmonicComb],
+    resolution_hz: float,
+    findings: list[Finding],
+) -> tuple[Candidate, Candidate | None]:
+    """The candidate the verdict names in place of ``best``, and the bearing the part is
+    left open with (None when it is not).
+
+    A fixed-axis gear's comb lies on its shaft's harmonics, which an inner-race defect of a
+    bearing on that shaft makes too (its modulation): they are shared evidence, and only
+    the bearing's own lines (BPFI and its sidebands) single one out. So when such a
+    bearing's comb is detected, it explains the gear's comb and is named; when
+    ``SHARED_SHAFT_BEARING_HARMONICS`` of its harmonics stand but it does not count as
+    damage by itself, the part is left open between the two (the stage is named).
+    """
+    if best.kind != "gear":
+        return best, None
+    rivals = [
+        c
+        for c in _modulating_bearings(features, best, resolution_hz)
+        if features.combs[c.member].n_counted >= SHARED_SHAFT_BEARING_HARMONICS
+    ]
+    if not rivals:
+        return best, None
+    bearing = max(rivals, key=lambda c: _damage_score(features.combs[c.member]))
+    shared = (
+        f"{best.member}'s comb at {best.fault_hz:.3f} Hz lies on the harmonics of its shaft's "
+        f"rate, which {bearing.member}, whose defect that rate modulates, makes too; "
+        f"{_comb_words(features.combs[bearing.member])}"
+    )
+    if _detected(features.combs[bearing.member], base.get(bearing.member)):
+        findings.append(
+            Finding("part", shared + f": it explains both, {bearing.member}", True, 1.0)
+        )
+        return bearing, None
+    findings.append(
+        Finding(
+            "part",
+            shared + f": the part is left open between {best.member} and {bearing.member}",
+            supports=False,
+            **_scored("member", "open", 0.5),
+        )
+    )
+    return best, bearing
 
 
 def _sideband_evidence(
