@@ -97,8 +97,9 @@ FREQUENCY_ONLY_SCORE = 0.7
 # stages) is damaged, when one stage's sidebands stand clearly above the others'.
 SIDEBAND_MEMBER_SCORE = 0.8
 # Harmonics of a bearing's own defect frequency (BPFI's, which no gear makes) that must
-# stand for the shaft-rate comb of a gear on its shaft to be shared evidence between them.
-SHARED_SHAFT_BEARING_HARMONICS = 2
+# stand for the shaft-rate comb of a gear on its shaft to be shared evidence between them
+# (a line no gear makes; the gear is then told only by its mesh sidebands).
+SHARED_SHAFT_BEARING_HARMONICS = 1
 
 
 def calibrated(step: str, kind: str, statistic: float, table=CONFIDENCE_TABLE) -> float:
@@ -429,8 +430,9 @@ def _shaft_bearing_over_gear(
     the bearing's own lines (BPFI and its sidebands) single one out. So when such a
     bearing's comb is detected, it explains the gear's comb and is named; when
     ``SHARED_SHAFT_BEARING_HARMONICS`` of its harmonics stand but it does not count as
-    damage by itself, the part is left open between the two (the stage is named).
-    """
+    damage by itself, the gear is named only if its mesh sidebands single it out
+    (:func:`_gear_sidebands_over_bearing_db`), else the part is left open between the two
+    (the stage is named)."""
     if best.kind != "gear":
         return best, None
     rivals = [
@@ -451,6 +453,20 @@ def _shaft_bearing_over_gear(
             Finding("part", shared + f": it explains both, {bearing.member}", True, 1.0)
         )
         return bearing, None
+    own = _gear_sidebands_over_bearing_db(features, best, bearing)
+    if own is not None:
+        findings.append(
+            Finding(
+                "part",
+                shared + f"; {best.member}'s own stage's mesh sidebands stand {own:.1f} dB "
+                f"over the floor, {SIDEBAND_MARGIN_DB:g} dB above the other stages' and those "
+                f"of {bearing.member}'s frequency: a damaged tooth modulates its mesh, "
+                f"{best.member}",
+                supports=True,
+                score=1.0,
+            )
+        )
+        return best, None
     findings.append(
         Finding(
             "part",
@@ -460,6 +476,31 @@ def _shaft_bearing_over_gear(
         )
     )
     return best, bearing
+
+
+def _gear_sidebands_over_bearing_db(
+    features: Features, gear: Candidate, bearing: Candidate
+) -> float | None:
+    """The level (dB over the floor) of the sidebands ``gear``'s fault frequency makes
+    around its stage's mesh harmonics when they single the gear out of ``bearing`` (the
+    evidence a damaged tooth makes and an inner race does not): ``SIDEBAND_PRESENT_DB``
+    over the floor and ``SIDEBAND_MARGIN_DB`` above both every other stage's sidebands of
+    that frequency and the sidebands of the bearing's frequency on the gear's stage; else
+    None."""
+    stage = gear.stages[0]
+    level = {sid: e.total_energy_over_floor_db
+             for (sid, m), e in features.sidebands.items() if m == gear.member}  # fmt: skip
+    rivals = [v for sid, v in level.items() if sid != stage]
+    if (stage, bearing.member) in features.sidebands:
+        rivals.append(features.sidebands[stage, bearing.member].total_energy_over_floor_db)
+    own = level.get(stage)
+    if (
+        own is None
+        or own < SIDEBAND_PRESENT_DB
+        or own < max(rivals, default=-math.inf) + (SIDEBAND_MARGIN_DB)
+    ):
+        return None
+    return own
 
 
 def _sideband_evidence(
