@@ -69,6 +69,15 @@ def test_the_analytic_modulus_and_the_real_magnitude_equal_scipys(pair):
     np.testing.assert_allclose(magnitude, rfft, rtol=0, atol=1e-13 * rfft.max())
 
 
+@pytest.mark.parametrize("pair", [(16, 25), (15, 27), (1, 40), (64, 81)])
+def test_an_even_record_packed_two_samples_a_value_has_the_real_magnitude_of_scipys(pair):
+    x = _signal(2 * pair[0] * pair[1])
+    rfft = np.abs(np.fft.rfft(x))
+    packed = x.copy().view(complex)
+    magnitude = _long_fft.packed_real_magnitude(packed, pair)
+    np.testing.assert_allclose(magnitude, rfft, rtol=0, atol=1e-13 * rfft.max())
+
+
 @pytest.fixture
 def long_from(monkeypatch):
     """Take records of this many samples and more as long (the four-step path)."""

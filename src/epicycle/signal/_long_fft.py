@@ -13,6 +13,11 @@ are ever made. The result is left in the matrix transposed: bin ``k1 + n1·k2`` 
 ``[k1, k2]``; the inverse transform takes that layout back to the natural order, so a
 forward and inverse pair never transposes.
 
+A real record of even length n is transformed as n/2 complex values, its even samples the
+real parts and its odd ones the imaginary parts (the "packed" real FFT: Press et al.,
+*Numerical Recipes*, 3rd ed., §12.3.2), so that it takes no more memory than the record:
+:func:`packed_real_magnitude`.
+
 The results equal pocketfft's to rounding (about 1e-15 of the largest bin; see the
 tests). Lengths below :data:`LONG_SAMPLES`, or without a divisor ``n1`` of at least
 :data:`MIN_FACTOR` with ``n1 ≤ √n``, are not split (:func:`factor_pair` gives ``None``):
@@ -119,3 +124,38 @@ def real_magnitude(z: NDArray[np.complex128], pair: tuple[int, int]) -> NDArray[
     for start in range(0, n1, rows):
         out[:, start : start + rows] = np.abs(matrix[start : start + rows, :k2_rows]).T
     return out.reshape(-1)[:half]
+
+
+def packed_real_magnitude(z: NDArray[np.complex128], pair: tuple[int, int]) -> NDArray[np.float64]:
+    """``np.abs(np.fft.rfft(x))`` (bins 0 … n/2) for the real signal ``x`` of even length
+    ``n = 2·z.size`` held packed in ``z`` (``x[2m] + i·x[2m+1]`` in ``z[m]``, i.e.
+    ``z.view(float)`` is ``x``), ``pair`` the factor pair of ``z.size``; ``z`` is
+    overwritten. With ``Z`` the DFT of ``z`` (``M = n/2`` bins), the even and odd samples'
+    transforms are ``E = (Z[k] + conj Z[M−k])/2`` and ``O = (Z[k] − conj Z[M−k])/2i``, and
+    ``X[k] = E + exp(−2πik/n)·O``.
+
+    >>> x = np.random.default_rng(0).standard_normal(64)
+    >>> z = x.copy().view(complex)
+    >>> bool(np.allclose(packed_real_magnitude(z, (4, 8)), np.abs(np.fft.rfft(x))))
+    True
+    """
+    n1, n2 = pair
+    half = z.size
+    matrix = forward(z, pair)
+    out = np.empty(half + 1)
+    # X[M] = E[0] − O[0]: bin 0's real part less its imaginary part
+    out[half] = abs(matrix[0, 0].real - matrix[0, 0].imag)
+    laid_out = out[:half].reshape(n2, n1)  # bin k1 + n1·k2 at [k2, k1]
+    rows = max(1, _BLOCK_VALUES // n2)
+    for start in range(0, n1, rows):
+        k1 = np.arange(start, min(n1, start + rows))
+        # bin M − (k1 + n1·k2) is at [n1 − k1, n2 − 1 − k2], and for k1 = 0 at [0, −k2]
+        partner = matrix[(n1 - k1) % n1][:, ::-1]
+        if start == 0:
+            partner[0] = np.roll(partner[0], 1)
+        block = matrix[k1]
+        bins = k1[:, None] + n1 * np.arange(n2)[None, :]
+        turn = np.exp(-2j * np.pi * bins / (2 * half))
+        conj = partner.conj()
+        laid_out[:, k1] = np.abs(0.5 * (block + conj) - 0.5j * turn * (block - conj)).T
+    return out

@@ -104,16 +104,28 @@ def _main_lobe_half_width_bins(window: Window) -> float:
 class _RealTransform:
     """A real signal to fill in (:attr:`samples`) and transform to ``|rfft|`` once.
 
-    A long 1-D record (see :mod:`epicycle.signal._long_fft`) is held as the real part of
-    the complex array its four-step FFT works in place in, so that no other copy of it is
-    made; anything else as a real array transformed by ``numpy.fft.rfft`` along ``axis``.
+    A long 1-D record (see :mod:`epicycle.signal._long_fft`) is held in the complex array
+    its four-step FFT works in place in, packed two samples a value when its length is even
+    (else as the real parts), so that no other copy of it is made; anything else as a real
+    array transformed by ``numpy.fft.rfft`` along ``axis``.
     """
 
     def __init__(self, shape: tuple[int, ...], axis: int = -1) -> None:
         self.axis = axis
-        self._pair = _long_fft.factor_pair(shape[0]) if len(shape) == 1 else None
-        self._complex = None if self._pair is None else np.zeros(shape, dtype=complex)
-        self.samples = np.empty(shape) if self._complex is None else self._complex.real
+        self._pair = self._packed = None
+        if len(shape) == 1 and shape[0] % 2 == 0:
+            self._packed = _long_fft.factor_pair(shape[0] // 2)
+        if len(shape) == 1 and self._packed is None:
+            self._pair = _long_fft.factor_pair(shape[0])
+        self._complex = None
+        if self._packed is not None:  # the record in the complex array's both parts
+            self._complex = np.zeros(shape[0] // 2, dtype=complex)
+            self.samples = self._complex.view(np.float64)
+        elif self._pair is not None:  # odd or unsplittable: the real part of n values
+            self._complex = np.zeros(shape, dtype=complex)
+            self.samples = self._complex.real
+        else:
+            self.samples = np.empty(shape)
 
     def magnitude(self) -> NDArray[np.float64]:
         """``|rfft(samples)|`` along ``axis`` (bins 0 … n//2); the samples are used up."""
@@ -124,6 +136,8 @@ class _RealTransform:
             return np.abs(transform)
         whole, self._complex = self._complex, None
         del samples
+        if self._packed is not None:
+            return _long_fft.packed_real_magnitude(whole, self._packed)
         assert self._pair is not None
         return _long_fft.real_magnitude(whole, self._pair)
 
