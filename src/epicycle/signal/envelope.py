@@ -232,7 +232,10 @@ def squared_envelope_spectrum_of(
     shape = [1] * spec.ndim
     shape[axis] = scale.size
     spec *= scale.reshape(shape)
-    return np.fft.rfftfreq(n, 1.0 / fs_), spec
+    # rfftfreq's values, made in place: it holds an integer ramp beside the result
+    frequencies = np.arange(n // 2 + 1, dtype=float)
+    frequencies *= 1.0 / (n * (1.0 / fs_))
+    return frequencies, spec
 
 
 def band_squared_envelope_spectrum(
