@@ -877,7 +877,8 @@ def extract_features(
         tried.append((band, score))
         if best is None or score > best[0]:
             best = (score, band, combs, base_combs)
-    del spectrum, base_residual, base_spectrum  # not needed beyond the band search
+    # not needed beyond the band search (line_content holds the spectrum too)
+    del spectrum, line_content, base_residual, base_spectrum
     assert best is not None
     _, band, combs, base_combs = best
     # the envelope in the residual's place (unless that is the record): all that is read
