@@ -214,12 +214,15 @@ def _tail(onset: NDArray, c0: int, c1: int, max_lag: int) -> NDArray[np.float64]
 
 def _autocorrelation(onset: NDArray, max_lag: int) -> NDArray[np.float64]:
     """Σ_t o(t) o(t + τ) for τ = 0…``max_lag``, summed chunk by chunk."""
-    out = np.zeros(max_lag + 1)
+    sums: dict[int, NDArray[np.complex128]] = {}  # cross spectra per length, as below
     for c0, c1 in _chunks(0, onset.size):
         tail = _tail(onset, c0, c1, max_lag)
         size = scipy.fft.next_fast_len(tail.size, real=True)
-        spectrum = scipy.fft.rfft(tail, size) * scipy.fft.rfft(onset[c0:c1], size).conj()
-        out += scipy.fft.irfft(spectrum, size)[: max_lag + 1]
+        total = sums.setdefault(size, np.zeros(size // 2 + 1, dtype=complex))
+        total += scipy.fft.rfft(tail, size) * scipy.fft.rfft(onset[c0:c1], size).conj()
+    out = np.zeros(max_lag + 1)
+    for size, total in sums.items():
+        out += scipy.fft.irfft(total, size)[: max_lag + 1]
     return out
 
 
@@ -229,18 +232,24 @@ def _lag_projections(
     """C(f, τ) = Σ_t o(t) o(t + τ) e^(−2πi f t) over ``start ≤ t < stop`` for every
     frequency f (cycles per sample; t counted from the record's start) and
     τ = 0…``max_lag``, summed chunk by chunk."""
-    out = np.zeros((cycles_per_sample.size, max_lag + 1), dtype=complex)
+    # the chunks' cross spectra summed per transform length (the inverse transform is
+    # linear): one inverse transform per frequency and length, not per chunk
+    sums: dict[int, NDArray[np.complex128]] = {}
     for c0, c1 in _chunks(start, stop):
         tail = _tail(onset, c0, c1, max_lag)
         size = scipy.fft.next_fast_len(tail.size)
         spectrum = scipy.fft.fft(tail, size)
         head = onset[c0:c1].astype(np.float64)
         t = np.arange(c0, c1)
+        total = sums.setdefault(size, np.zeros((cycles_per_sample.size, size), dtype=complex))
         for j, f in enumerate(cycles_per_sample):
             # Σ_t w(t) x(t + τ) = IFFT(X · conj(FFT(conj w))), w = o e^(−2πi f t); no wrap
             # into τ ≥ 0 when the transform is as long as the tail
             turned = scipy.fft.fft(head * np.exp(2j * np.pi * ((f * t) % 1.0)), size)
-            out[j] += scipy.fft.ifft(spectrum * turned.conj())[: max_lag + 1]
+            total[j] += spectrum * turned.conj()
+    out = np.zeros((cycles_per_sample.size, max_lag + 1), dtype=complex)
+    for total in sums.values():
+        out += scipy.fft.ifft(total, axis=1, overwrite_x=True)[:, : max_lag + 1]
     return out
 
 
