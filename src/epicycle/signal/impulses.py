@@ -235,18 +235,22 @@ def _lag_projections(
     # the chunks' cross spectra summed per transform length (the inverse transform is
     # linear): one inverse transform per frequency and length, not per chunk
     sums: dict[int, NDArray[np.complex128]] = {}
+    # e^(2πi f t) in a chunk is e^(2πi f c0) times the same ramp for every chunk
+    ramps = np.exp(2j * np.pi * ((cycles_per_sample[:, None] * np.arange(CHUNK_SAMPLES)) % 1.0))
     for c0, c1 in _chunks(start, stop):
         tail = _tail(onset, c0, c1, max_lag)
         size = scipy.fft.next_fast_len(tail.size)
         spectrum = scipy.fft.fft(tail, size)
         head = onset[c0:c1].astype(np.float64)
-        t = np.arange(c0, c1)
         total = sums.setdefault(size, np.zeros((cycles_per_sample.size, size), dtype=complex))
         for j, f in enumerate(cycles_per_sample):
             # Σ_t w(t) x(t + τ) = IFFT(X · conj(FFT(conj w))), w = o e^(−2πi f t); no wrap
             # into τ ≥ 0 when the transform is as long as the tail
-            turned = scipy.fft.fft(head * np.exp(2j * np.pi * ((f * t) % 1.0)), size)
-            total[j] += spectrum * turned.conj()
+            turn = ramps[j, : c1 - c0] * np.exp(2j * np.pi * ((f * c0) % 1.0))
+            turned = scipy.fft.fft(turn * head, size, overwrite_x=True)
+            np.conjugate(turned, out=turned)
+            turned *= spectrum
+            total[j] += turned
     out = np.zeros((cycles_per_sample.size, max_lag + 1), dtype=complex)
     for total in sums.values():
         out += scipy.fft.ifft(total, axis=1, overwrite_x=True)[:, : max_lag + 1]
