@@ -300,9 +300,13 @@ def _viterbi(scores, sigma_cells):
     return path, float(total.max())
 
 
-def _frame_path(y, fs, starts, frame, speed_hz, usable, max_deviation, frame_s):
-    """The frames' scores (weighted by each order's visibility) and the Viterbi path
-    through them: (scorer, fine-grid index of each frame's speed, its score there)."""
+def _frame_path(y, fs, speed_hz, usable, max_deviation, frame_s):
+    """``y`` cut into frames of ``frame_s``, their scores (weighted by each order's
+    visibility) and the Viterbi path through them: (frame length, frame starts, scorer,
+    fine-grid index of each frame's speed, its score there)."""
+    frame, starts = _frames_of(y.size, fs, frame_s)
+    if starts.size == 0:
+        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
     scorer = _FrameScores(y, fs, starts, frame, speed_hz, usable, max_deviation)
     sigma = _RATE_PER_S * frame_s / _COARSE_STEP
     scores = scorer.scores(np.ones(usable.size))
@@ -313,7 +317,7 @@ def _frame_path(y, fs, starts, frame, speed_hz, usable, max_deviation, frame_s):
     if np.any(ratio > 0):
         scores = scorer.scores(ratio / (1.0 + ratio))
         fine = scorer.refined(scores, _viterbi(scorer.coarse(scores), sigma)[0])
-    return scorer, fine, scores[np.arange(fine.size), fine]
+    return frame, starts, scorer, fine, scores[np.arange(fine.size), fine]
 
 
 def _about_mean(speed_hz, fraction):
@@ -359,10 +363,7 @@ def frame_speeds(
     frame_s, usable = _frame_and_orders(orders, fs, speed_hz, max_deviation, frame_s,
                                         arr.size / fs)  # fmt: skip
     y, fs_d = _decimated(arr, fs, usable.max() * speed_hz * (1 + max_deviation))
-    frame, starts = _frames_of(y.size, fs_d, frame_s)
-    if starts.size == 0:
-        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
-    scorer, fine, _ = _frame_path(y, fs_d, starts, frame, speed_hz, usable, max_deviation, frame_s)
+    frame, starts, scorer, fine, _ = _frame_path(y, fs_d, speed_hz, usable, max_deviation, frame_s)
     return (starts + 0.5 * frame) / fs_d, _about_mean(speed_hz, scorer.fraction[fine])
 
 
@@ -402,11 +403,8 @@ def speed_variation(
     span = max_frames * round(frame_s * fs / factor) * factor
     first = max(0, (arr.size - span) // 2)
     y, fs_d = _decimated(arr[first : first + span], fs, top)
-    frame, starts = _frames_of(y.size, fs_d, frame_s)
-    if starts.size == 0:
-        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
-    scorer, fine, score = _frame_path(
-        y, fs_d, starts, frame, speed_hz, usable, max_deviation, frame_s
+    frame, starts, scorer, fine, score = _frame_path(
+        y, fs_d, speed_hz, usable, max_deviation, frame_s
     )
     speeds = speed_hz * (1 + scorer.fraction[fine])
     seen = score > _SEEN_SCORE
@@ -617,10 +615,7 @@ def track_speed(
         raise ValueError(f"no order lies below 0.45 fs ({0.45 * fs:g} Hz) at {f0:g} rev/s")
     frame_s, usable = _frame_and_orders(candidates, fs, f0, max_deviation, frame_s, arr.size / fs)
     y, fs = _decimated(arr, fs, candidates.max() * f0 * (1 + max_deviation) + bandwidth_hz)
-    frame, starts = _frames_of(y.size, fs, frame_s)
-    if starts.size == 0:
-        raise ValueError(f"the record is shorter than one frame ({frame_s:g} s)")
-    scorer, fine, _ = _frame_path(y, fs, starts, frame, f0, usable, max_deviation, frame_s)
+    frame, starts, scorer, fine, _ = _frame_path(y, fs, f0, usable, max_deviation, frame_s)
     frame_times = (starts + 0.5 * frame) / fs
     first = _about_mean(f0, scorer.fraction[fine])
     speed = np.interp(np.arange(y.size) / fs, frame_times, first)
