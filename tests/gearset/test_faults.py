@@ -15,6 +15,7 @@ from epicycle.gearset.faults import (
     BearingDefect,
     FaultSpecError,
     MissingTooth,
+    OuterRaceDefect,
     PlacedFault,
     RootCrack,
     SurfacePitting,
@@ -187,6 +188,9 @@ def test_any_text_is_read_or_refused_with_a_fault_spec_error(parts):
         (lambda: MissingTooth("p1_1", tooth=True), r"tooth .* got True"),
         (lambda: MissingTooth(""), r"gear must be a gear name .* got ''"),
         (lambda: MissingTooth("p1_1", flank=""), r"flank must be .* got ''"),
+        (lambda: OuterRaceDefect("pl", width_m=-1e-3), r"OuterRaceDefect\.width_m .* got -0\.001"),
+        (lambda: OuterRaceDefect("pl", width_m=1e-3, depth_m=0.0), r"depth_m .* got 0\.0"),
+        (lambda: OuterRaceDefect("pl", width_m=math.nan), r"width_m .* got nan"),
     ],
 )
 def test_bad_values_are_refused_naming_the_field_and_value(make, says):
