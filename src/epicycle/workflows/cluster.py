@@ -267,10 +267,14 @@ def completed(
     try:
         for future in as_completed(futures, loop=client.loop):
             item = futures[future]
-            if future.status == "finished":
+            # a result held by a worker that died is lost and its task run again: the
+            # future comes here neither finished nor failed, and exception() waits for the
+            # rerun (None when it succeeds)
+            error = None if future.status == "finished" else future.exception()
+            if error is None:
                 yield item, future.result(), None
             else:
-                yield item, None, future.exception()
+                yield item, None, error
             future.release()  # its result is not needed on the cluster any more
     finally:
         with _quiet():
