@@ -47,9 +47,6 @@ TRACKED_MESH_HARMONICS = 4
 TRACKED_SIDEBANDS = 2
 SMEAR_SPEED_RANGE = SPEED_TOLERANCE
 SMEAR_LINE_GAIN = 1.5
-# Bins either side of a mesh line (a Hann window's main lobe and the bin it may sit off)
-# that count as the line's in the line-gathering test.
-LINE_BINS = 2
 
 
 class DiagnosisError(EpicycleError, ValueError):
@@ -177,21 +174,15 @@ def _mesh_line_orders(gearset, fs: float) -> tuple[float, list[float]]:
     return input_hz, orders
 
 
-def _line_share(x: np.ndarray, fs: float, lines_hz: list[float]) -> float:
-    """How sharp the mesh lines ``lines_hz`` stand in the spectrum of ``x``: the sum over
-    them of the highest bin within ``LINE_BINS`` of each (Hann-windowed power spectrum),
-    over the power of their band (0.9× the lowest to 1.1× the highest line). A line smeared
-    by a moving speed spreads its power over many bins and its peak falls; a tone or hum,
-    fixed in frequency and off the lines, adds to the band's power as much whether the
-    record is resampled or not, where it would count as a line of its own in a measure of
-    the whole band's peakiness."""
+def _concentration(x: np.ndarray, fs: float, band_hz: tuple[float, float]) -> float:
+    """How much the power of ``x`` within ``band_hz`` gathers into few bins: Σp² / (Σp)² of
+    its Hann-windowed power spectrum there, times the bin count (1 for flat noise, the bin
+    count for one line). Smeared lines spread their power; sharp ones gather it."""
     power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
     step = fs / x.size
-    low, high = round(0.9 * min(lines_hz) / step), round(1.1 * max(lines_hz) / step)
-    total = float(power[low : high + 1].sum())
-    centres = np.unique(np.round(np.asarray(lines_hz) / step).astype(np.int64))
-    near = np.clip(centres[:, None] + np.arange(-LINE_BINS, LINE_BINS + 1), 0, power.size - 1)
-    return float(np.max(power[near], axis=1).sum()) / total if total > 0 else 0.0
+    low, high = (round(f / step) for f in band_hz)
+    part = power[low : high + 1]
+    return float(part.size * np.sum(part**2) / np.sum(part) ** 2) if part.sum() > 0 else 0.0
 
 
 def _speed_tracked(x, fs, gearset, label):
@@ -236,16 +227,16 @@ def _speed_tracked(x, fs, gearset, label):
             f"{100 * SPEED_TOLERANCE:.1f} %: the track is not trusted"
         )
     fs_eq = tracked.samples_per_rev * mean_hz
-    # the mesh lines' share of their band, in the record at the stated speed and in the
-    # tracked record at the tracked mean speed
-    before = _line_share(x, fs, [o * input_hz for o in orders])
-    after = _line_share(tracked.x, fs_eq, [o * mean_hz for o in orders])
+    # the band of the mesh lines, in the record's frequencies and in the tracked record's
+    band = (0.9 * min(orders) * input_hz, 1.1 * max(orders) * input_hz)
+    before = _concentration(x, fs, band)
+    after = _concentration(tracked.x, fs_eq, tuple(f * mean_hz / input_hz for f in band))
     gain = after / before if before > 0 else 0.0
     if gain < SMEAR_LINE_GAIN:
         return untracked(
-            f"resampling at the tracked angle gathered the mesh band's power onto its lines "
-            f"only {gain:.2f}× more (at least {SMEAR_LINE_GAIN:g}× is asked): the track is "
-            "not trusted"
+            f"resampling at the tracked angle gathered the mesh band's power only "
+            f"{gain:.2f}× more into lines (at least {SMEAR_LINE_GAIN:g}× is asked): the "
+            "track is not trusted"
         )
     sign = 1.0 if gearset.spec.operating.input_speed >= 0 else -1.0
     tracked_set = gearset.with_operating(input_speed_rpm=sign * 60.0 * mean_hz)
@@ -259,8 +250,8 @@ def _speed_tracked(x, fs, gearset, label):
         "order tracking",
         f"{moved}: speed tracked {lines}, mean {60.0 * mean_hz:.1f} r/min, "
         f"varying by {100 * track.variation:.2f} % peak to peak; resampled at "
-        f"{tracked.samples_per_rev} samples per input revolution, the mesh band's power "
-        f"gathered {gain:.1f}× more onto its lines; analysed as a constant-speed record at "
+        f"{tracked.samples_per_rev} samples per input revolution, the spectrum's power "
+        f"gathered {gain:.1f}× more into its lines; analysed as a constant-speed record at "
         f"{fs_eq:.1f} Hz",
         supports=None,
         score=1.0,
