@@ -12,11 +12,9 @@ give one estimate that holds when some lines are weak (Leclère, André, Antoni 
    it: nothing above the lines is carried through the rest.
 1. **A first speed per frame, by continuity.** Short frames (default 0.5 s); in each, a
    score of every speed in ±``max_deviation`` of the nominal one: the candidate orders'
-   magnitudes (each over the frame's median level; magnitudes, not powers, so that a few
-   strong lines at other orders cannot outscore the many mesh lines) summed with weights
-   r/(1 + r), r the order's line-to-noise ratio along a first path (a matched detector: an
-   order where no line stands adds nothing, a strong one counts most), as a z-score
-   against noise alone.
+   powers (each over the frame's median level) summed with weights r/(1 + r), r the
+   order's line-to-noise ratio along a first path (a matched detector: an order where no
+   line stands adds nothing, a strong one counts most), as a z-score against noise alone.
    The path of speeds through the frames that maximizes the summed scores less a penalty
    on how fast the speed changes (a Viterbi search on a 0.1 % grid, refined in each frame
    on the fine grid) is the first estimate; a frame where the lines are lost follows its
@@ -79,13 +77,10 @@ _COARSE_STEP = 0.001
 _RATE_PER_S = 0.02
 #: A frame fixes its speed when its score there exceeds this (z against noise alone): on
 #: three records of white noise (li2017's 34 clear orders at 700 r/min, 128 frames
-#: each) the highest frame reached 5.4 with the scores on powers, 4.7 on magnitudes.
+#: each) the highest frame reached 5.4.
 _SEEN_SCORE = 7.0
 #: Noise power over its median, for exponentially distributed bin powers (1 / ln 2).
 _NOISE_OVER_MEDIAN = 1.0 / math.log(2.0)
-#: The same bins' magnitudes (Rayleigh): their mean and standard deviation.
-_MAGNITUDE_MEAN = math.sqrt(math.pi * _NOISE_OVER_MEDIAN) / 2.0
-_MAGNITUDE_STD = math.sqrt(_NOISE_OVER_MEDIAN * (1.0 - math.pi / 4.0))
 #: Samples resampled per block (the spline of the record is built block by block).
 _RESAMPLE_BLOCK = 1 << 18
 _RESAMPLE_MARGIN = 16
@@ -241,17 +236,9 @@ class _FrameScores:
             yield slice(c, c + power.shape[0]), power[:, : self.low.max() + 2]
 
     def scores(self, weights):
-        """Frames × speeds: the orders' levels (the magnitude at each order, interpolated
-        between bins) weighted and summed, as a z-score against noise alone (a bin's power
-        over the median is exponential of mean μ = 1 / ln 2, its magnitude Rayleigh: mean
-        √(πμ)/2, deviation √(μ(1 − π/4))).
-
-        Magnitudes, not powers: summed powers let two or three strong lines at orders
-        that are not the candidates' (a tone, the comb of a damaged tooth's impulses
-        ringing a resonance among the mesh lines, both locked or not to the shaft) outscore
-        the many mesh lines at the true speed, at whatever speed puts candidate orders on
-        them; a line's magnitude grows as the square root of its power, so the speed at
-        which the most orders stand out wins."""
+        """Frames × speeds: the orders' levels (power at each order, interpolated between
+        bins) weighted and summed, as a z-score against noise alone (a bin's power over
+        the median is exponential, mean and deviation 1 / ln 2)."""
         orders, speeds = self.low.shape
         column = np.broadcast_to(np.arange(speeds), (orders, speeds))
         weight = weights[:, None]
@@ -269,9 +256,9 @@ class _FrameScores:
         )
         total = np.empty((self.starts.size, speeds))
         for part, power in self.powers():
-            total[part] = (gather.T @ np.sqrt(power, out=power).T).T
-        total -= _MAGNITUDE_MEAN * weights.sum()
-        return total / (_MAGNITUDE_STD * np.sqrt(np.sum(weights**2)))
+            total[part] = (gather.T @ power.T).T
+        total -= _NOISE_OVER_MEDIAN * weights.sum()
+        return total / (_NOISE_OVER_MEDIAN * np.sqrt(np.sum(weights**2)))
 
     def line_to_noise(self, path):
         """Each order's mean line-to-noise power ratio along ``path`` (fine-grid indices)."""
