@@ -155,7 +155,10 @@ class HarmonicComb:
         ``power`` over the power of all spectral lines of the envelope between 0.5·f_fault
         and 5.5·f_fault (local maxima above 3× the median there): how much of the
         envelope's periodic content the comb explains. Lines, not the noise floor, so that
-        the share does not fall as a longer record spreads the noise over more bins.
+        the share does not fall as a longer record spreads the noise over more bins. For a
+        bearing, lines the gear set's kinematics explain are left out of the denominator
+        (its comb is no ratio of the teeth), and the lines inside a counted harmonic's
+        search width count as that harmonic's (its strikes slip and smear it).
     """
 
     member: str
@@ -365,6 +368,17 @@ def _near(lines: NDArray, f: float, tolerance: float) -> bool:
     return lines.size > 0 and float(np.min(np.abs(lines - f))) <= tolerance
 
 
+def _kinematic(
+    f: float, healthy_lines: NDArray, shaft_lines: NDArray, resolution_hz: float
+) -> bool:
+    """Whether an envelope line at ``f`` is one the healthy set makes, by the rules that
+    make a fault harmonic ambiguous (:func:`comb_search_hz`, shaft orders within the speed
+    uncertainty)."""
+    return _near(healthy_lines, f, AMBIGUITY_BINS * resolution_hz) or _near(
+        shaft_lines, f, SPEED_TOLERANCE * f
+    )
+
+
 def modulation_rates_hz(candidate: Candidate) -> tuple[float, ...]:
     """The rates that amplitude-modulate a candidate's impulses as a fixed sensor sees
     them, which spread its fault lines into sidebands: a planet's passing of the sensor
@@ -491,6 +505,20 @@ def _comb(
     # their lines are left out of the share's denominator as out of its numerator
     unattributed = {int(np.argmin(np.abs(ses_hz - f))) for f in found[present & ambiguous]}
     lines = [i for i in lines if all(abs(i - j) > 1 for j in unattributed)]
+    if candidate.kind == "bearing":
+        # a bearing's comb is not the gears' kinematics (its rate is no ratio of the teeth,
+        # and it slips): a line the gear set explains (planet pass, mesh beats, other bodies'
+        # shaft orders) is the gears', not an unexplained line it fails to account for. (A
+        # gear's own lines are shaft orders, which the healthy meshes make too: there they
+        # stay in the denominator, which keeps noise-free healthy records healthy.)
+        lines = [i for i in lines if not _kinematic(ses_hz[i], healthy_lines, shaft_lines,
+                                                    resolution_hz)]  # fmt: skip
+        # its strikes slip, so its k-th harmonic is smeared over a width growing as k²
+        # (Randall & Antoni 2011, §2.2: the envelope is cyclostationary, not periodic): the
+        # lines inside a counted harmonic's search width are that harmonic's
+        counted_k = np.flatnonzero(present & ~ambiguous)
+        counted += [i for i in lines if any(abs(ses_hz[i] - harmonics[k]) <= tolerance[k]
+                                            for k in counted_k)]  # fmt: skip
     power = _line_power(ses, counted)
     total = _line_power(ses, sorted(set(lines) | set(counted)))
     return HarmonicComb(
