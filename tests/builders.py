@@ -380,8 +380,23 @@ def rig_drivetrain(
 #: ESTIMATED bodies of the GRC gearbox, which the sources do not give (the preset leaves
 #: them out): masses of solid steel discs of pitch diameter and face width (7850 kg/m^3),
 #: inertias m r²/2 at the pitch radius (ring and carrier: their part masses from the GRC
-#: data inventory, m r² at the pitch and planet-centre radius), 1e9 N/m radial bearings,
+#: data inventory, m r² at the pitch and planet-centre radius), 1e9 N/m radial bearings of
+#: the central members and shafts (:data:`GRC750_PLANET_BEARING_STIFFNESS` for the planets),
 #: li2017's mesh damping scales, a typical steel.
+#: ESTIMATED radial stiffness of a GRC planet's bearing, from Palmgren's line contact
+#: (Harris & Kotzalas, *Rolling Bearing Analysis*, 5th ed., 2007, vol. 1, ch. 6: each roller
+#: contact deflects δ = 3.84e-5 Q^0.9 / l^0.8, δ in mm, Q in N, l the roller's effective
+#: length in mm). The model's planet bearing is one row of the preset's 15 rollers of 39 mm
+#: carrying the planet's whole load (about 381 kN at the rated point), so its most loaded
+#: roller carries Q_max = F_r / (z J) = 104 kN (J = 0.245, bearing_defect.py); with
+#: l = 55 mm (about 0.7 of an NJ 2232's 80 mm width: estimated, like the roller geometry)
+#: each of its two contacts deflects 0.051 mm, the bearing δ_r = 0.10 mm, and F_r / δ_r =
+#: 3.7e9 N/m (the tangent stiffness, Q ∝ δ^(10/9), is 11 % higher). 1e9 N/m, used before,
+#: let it deflect 0.38 mm. The real planet carries two such rows (PL-A, PL-B), each with
+#: half the load: δ_r = 0.054 mm, 7.0e9 N/m for the pair; one row standing for both keeps
+#: the defect's roller load and deflection those of one row carrying it all.
+GRC750_PLANET_BEARING_STIFFNESS = "3.7e9 N/m"
+
 GRC750_ESTIMATES: dict[str, str] = {
     "[members.s]": 'material = "steel"\nmass = "60.85 kg"\ninertia = "0.3413 kg*m^2"',
     "[members.r]": 'mass = "509 kg"\ninertia = "126.9 kg*m^2"',
@@ -409,7 +424,7 @@ def rig_with_motor_bearing(**options: Any) -> dict[str, Any]:
     return description
 
 
-def grc750_estimated_toml() -> str:
+def grc750_estimated_toml(planet_bearing_stiffness: str = GRC750_PLANET_BEARING_STIFFNESS) -> str:
     """The grc750 preset's text with :data:`GRC750_ESTIMATES` entered, so that the
     dynamics can run it."""
     from importlib.resources import files
@@ -422,14 +437,17 @@ def grc750_estimated_toml() -> str:
         lines.append(line)
         if line.strip() in GRC750_ESTIMATES:
             lines.append(GRC750_ESTIMATES[line.strip()])
-            if line.strip().startswith(("[members.", "[stages.1.planet]")):
+            if line.strip().startswith("[members."):
                 lines.append('bearing = { stiffness = "1e9 N/m" }')
+            if line.strip() == "[stages.1.planet]":
+                lines.append(f'bearing = {{ stiffness = "{planet_bearing_stiffness}" }}')
     lines += ["", "[materials.steel]", 'youngs_modulus = "206 GPa"', "poisson_ratio = 0.3"]
     return "\n".join(lines) + "\n"
 
 
-def grc750_estimated() -> GearSet:
-    """The GRC gearbox with the estimated bodies (:func:`grc750_estimated_toml`)."""
+def grc750_estimated(**options: str) -> GearSet:
+    """The GRC gearbox with the estimated bodies (:func:`grc750_estimated_toml`, ``options``
+    passed on)."""
     from epicycle.gearset.loader import loads
 
-    return loads(grc750_estimated_toml(), "grc750 with estimated bodies")
+    return loads(grc750_estimated_toml(**options), "grc750 with estimated bodies")

@@ -1,12 +1,16 @@
 """The GRC gearbox (grc750 with the estimated bodies of tests/builders.py) with a spalled
-planet bearing, diagnosed at 0 dB: what the diagnosis can and cannot say today.
+planet bearing: what the diagnosis can and cannot say today.
 
-A 3 mm spall on planet 1's bearing (an NJ 2232 of estimated internal geometry, carrying
-381 kN) takes 15-21 kN of the 104 kN its most loaded roller carries. Its comb is in the
-envelope (the inner race's 4-5 of 5 harmonics, noise-free) but holds 5-7 % of the
-envelope's line power against the 30 % the decision asks: the planet-pass (1.105 Hz) and
-mesh-beat lines of the healthy GRC fill the rest (docs/drivetrain.md, section 5). The
-diagnosis must then say healthy, or name the bearing right; never another part."""
+The planet bearing (an NJ 2232 of estimated internal geometry, 3.7e9 N/m from Palmgren's
+line contact: builders.GRC750_PLANET_BEARING_STIFFNESS) carries 381 kN at the rated point
+and deflects 0.10 mm; a 3 mm spall on its inner race unloads the most loaded roller's
+104 kN entirely. Noise-free, the housing accelerometer's envelope names it: 5 of its 5
+BPFI harmonics (8.228 Hz) with 30 % of the envelope's line power once the lines the gear
+set's kinematics explain are left out of the share (docs/drivetrain.md, section 5). At
+0 dB it is not seen on either channel, at any width from 1 to 10 mm: the defect's response
+is a smooth unloading lasting the 9 ms an element takes to cross the spall, at or under the
+noise in every band; the diagnosis must then say healthy, or name the bearing right; never
+another part."""
 
 from __future__ import annotations
 
@@ -27,12 +31,25 @@ def grc():
     return grc750_estimated()
 
 
+def _record(grc, spec: str | None):
+    needed_s, _ = required_duration_s(grc)
+    faults = [parse_fault(spec, grc)] if spec else []
+    return epicycle.simulate(grc, needed_s + 0.05, fs_hz=FS_HZ, faults=faults)
+
+
+@pytest.mark.slow
+def test_a_planet_bearing_inner_race_spall_of_the_grc_is_named_noise_free_on_the_housing(grc):
+    spalled = diagnose_channel(grc, _record(grc, "bearing_inner:pl_1:width=3mm"),
+                               "housing_acc", None, seed=0)  # fmt: skip
+    healthy = diagnose_channel(grc, _record(grc, None), "housing_acc", None, seed=0)
+    assert (spalled.verdict, spalled.stage, spalled.member) == ("damaged", "1", "pl.inner")
+    assert healthy.verdict == "healthy"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("location", ["inner", "outer", "element"])
 def test_a_planet_bearing_spall_of_the_grc_is_never_named_as_another_part_at_0_db(grc, location):
-    needed_s, _ = required_duration_s(grc)
-    fault = parse_fault(f"bearing_{location}:pl_1:width=3mm", grc)
-    record = epicycle.simulate(grc, needed_s + 0.05, fs_hz=FS_HZ, faults=[fault])
+    record = _record(grc, f"bearing_{location}:pl_1:width=3mm")
     diagnosis = diagnose_channel(grc, record, "rot_acc:r", 0.0, seed=1)
     named_right = (diagnosis.stage, diagnosis.member) == ("1", f"pl.{location}")
     assert diagnosis.verdict == "healthy" or named_right
