@@ -2,6 +2,7 @@
 seeds, loads, slips and defect sizes (the table of docs/drivetrain.md, section 5).
 
     PYTHONPATH=src python benchmarks/bench_bearing_table.py rig|rig-motor|grc750 [--seeds 2]
+        [--widths 1,3] [--snrs none,10,0]
 
 ``rig`` and ``grc750``: the bearing of planet 1 (``pb_1``, ``pl_1``); ``rig-motor``: a
 deep-groove ball bearing ``mb`` on the rig's motor shaft (fixed axis, stage 0).
@@ -39,7 +40,16 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("drivetrain", choices=("rig", "rig-motor", "grc750"))
     parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--widths", default="1,3", help="spall widths (mm), comma-separated")
+    parser.add_argument("--snrs", default="none,10,0", help="noise levels (dB or none)")
+    parser.add_argument(
+        "--no-variants",
+        action="store_true",
+        help="only the rated load and slip (no half load, no other slips)",
+    )
     args = parser.parse_args()
+    widths = [float(w) for w in args.widths.split(",")]
+    snrs = [None if v == "none" else float(v) for v in args.snrs.split(",")]
     if args.drivetrain == "rig":
         bearing, stage, rated = "pb_1", "1", 100.0
         make = lambda load: build(rig_drivetrain(load_nm=load))  # noqa: E731
@@ -54,12 +64,13 @@ def main() -> None:
         make = lambda load: base.with_operating(load_torque_nm=load)  # noqa: E731
         fs = 6144.0
     cases = [(None, 1.0, BearingDefect.SLIP)]
-    cases += [(f"bearing_{loc}:{bearing}:width={w}mm", 1.0, BearingDefect.SLIP)
-              for loc in ("inner", "outer", "element") for w in (1, 3)]  # fmt: skip
-    cases += [(f"bearing_inner:{bearing}:width=1mm", 0.5, BearingDefect.SLIP),
-              (None, 0.5, BearingDefect.SLIP),
-              (f"bearing_inner:{bearing}:width=1mm", 1.0, 0.02),
-              (f"bearing_outer:{bearing}:width=1mm", 1.0, 0.01)]  # fmt: skip
+    cases += [(f"bearing_{loc}:{bearing}:width={w:g}mm", 1.0, BearingDefect.SLIP)
+              for loc in ("inner", "outer", "element") for w in widths]  # fmt: skip
+    if not args.no_variants:
+        cases += [(f"bearing_inner:{bearing}:width=1mm", 0.5, BearingDefect.SLIP),
+                  (None, 0.5, BearingDefect.SLIP),
+                  (f"bearing_inner:{bearing}:width=1mm", 1.0, 0.02),
+                  (f"bearing_outer:{bearing}:width=1mm", 1.0, 0.01)]  # fmt: skip
     for spec, load, slip in cases:
         gs = make(rated * load)
         BearingDefect.SLIP = slip
@@ -72,7 +83,7 @@ def main() -> None:
             if spec is None
             else ("damaged", stage, f"{bearing.split('_')[0]}.{spec.split(':')[0].split('_')[1]}")
         )
-        for snr in (None, 10.0, 0.0):
+        for snr in snrs:
             outcomes, right = [], 0
             seeds = range(1, (1 if snr is None else args.seeds) + 1)
             for channel in CHANNELS:
