@@ -102,8 +102,9 @@ def test_grc750_with_a_missing_tooth_on_g2_at_the_rated_point_is_reported_unstab
     # The reported defect: at 22.1 r/min, 4242 N·m the healthy gearbox stays bounded and a
     # missing tooth on g2 grew ~3 /s until the run diverged at 2.67 s, or returned a record
     # grown a hundredfold for a shorter one; it now stops once the growth is plain. (That
-    # was with 1e9 N/m planet bearings; the 3.7e9 N/m of Palmgren's line contact moves the
-    # mode the stiffness steps pumped, and the run stays bounded: docs/drivetrain.md.)
+    # was with 1e9 N/m planet bearings, kept here for a short run: with the 3.7e9 N/m of
+    # Palmgren's line contact it grows too, more slowly, ×e every 1.08 s at 372 Hz, and
+    # stops at 3.9 s.)
     gearset = grc750_estimated(planet_bearing_stiffness="1e9 N/m")
     fault = parse_fault("missing_tooth:g2", gearset)
     with pytest.raises(SimulationError, match=r"22\.1 r/min of c\).*parametrically unstable"):
