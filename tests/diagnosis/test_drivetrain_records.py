@@ -92,22 +92,7 @@ def motor_spalled(motor_rig):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "channel",
-    [
-        pytest.param(
-            "rot_acc:r",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="a regression of the clear-band choice (negentropy bands above the "
-                "lowest mesh frequency): only 3 wide bands are tried on this channel and the "
-                "comb, 58.6 % of the line power, has 2 of 5 harmonics over 3.66x (healthy "
-                "in 3 of 3 noise seeds; named right before the change)",
-            ),
-        ),
-        "housing_acc",
-    ],
-)
+@pytest.mark.parametrize("channel", ["rot_acc:r", "housing_acc"])
 def test_a_shaft_bearing_spall_is_named_with_its_stage_bearing_and_race_at_0_db(
     motor_rig, motor_spalled, channel
 ):

@@ -140,9 +140,7 @@ def _damage_score(comb: HarmonicComb) -> float:
 
 
 def _detected(comb: HarmonicComb, baseline: HarmonicComb | None) -> bool:
-    if comb.n_usable == 0:
-        return False
-    enough = comb.n_counted >= max(2, math.ceil(DETECTION_HARMONIC_SHARE * comb.n_usable))
+    enough = comb.has_enough_harmonics
     strong = comb.fraction >= DETECTION_FRACTION
     if baseline is not None:
         strong = strong and comb.power > BASELINE_GAIN * baseline.power
