@@ -13,6 +13,7 @@ from epicycle.gearset.faults import (
     DEFAULT_CRACK_ANGLE_RAD,
     FAULT_KINDS,
     BearingDefect,
+    Fault,
     FaultSpecError,
     MissingTooth,
     OuterRaceDefect,
@@ -73,7 +74,8 @@ def test_registry_round_trip_of_every_kind(kind):
     assert entry.help and entry.help == entry.cls.__doc__.strip().splitlines()[0]
     # Made from its fields, it writes the same text.
     fields = {p.attribute: getattr(fault, p.attribute) for p in entry.parameters}
-    made = entry.cls(fault.gear, tooth=fault.tooth, flank=fault.flank, **fields)
+    placement = {option: getattr(fault, option) for option in entry.cls.placement_options}
+    made = entry.cls(fault.target, **placement, **fields)
     assert made == fault and made.spec == entry.example
 
 
@@ -143,7 +145,7 @@ def _placed(fault):
 def test_any_bearing_defect_is_written_as_parse_fault_reads_it(entry, target, width, depth):
     fault = entry.cls(target, width_m=width, depth_m=depth)
     parsed = parse_fault(fault.spec, GRC750)
-    assert type(parsed) is entry.cls and parsed.gear == target
+    assert type(parsed) is entry.cls and parsed.bearing == target
     assert parsed.width_m == pytest.approx(width, rel=1e-11)
     assert parsed.depth_m == pytest.approx(depth, rel=1e-11)
     # a bearing defect damages no tooth
@@ -240,3 +242,54 @@ def test_an_unregistered_fault_class_is_refused():
 
     with pytest.raises(TypeError, match="DeepCrack is not a registered fault kind"):
         DeepCrack("p1_1", 1e-3)
+
+
+def test_a_bearing_defect_is_a_fault_of_its_own_kind_not_a_tooth_fault():
+    defect = OuterRaceDefect("pl_1", width_m=1e-3)
+    assert isinstance(defect, Fault) and not isinstance(defect, ToothFault)
+    assert (
+        defect.bearing == defect.target == "pl_1" and defect.spec == "bearing_outer:pl_1:width=1mm"
+    )
+    assert not hasattr(defect, "tooth") and "tooth" not in type(defect).placement_options
+
+
+@pytest.mark.parametrize(
+    ("spec", "says"),
+    [
+        # a location that is not one: the three there are
+        ("bearing_middle:pl_1:width=1mm",
+         r"unknown bearing defect 'bearing_middle'; .*outer race, the inner race or an element: "
+         r"bearing_outer \(outer\), bearing_inner \(inner\), bearing_element \(element\)$"),
+        # a bad width or depth: the field and its valid range
+        ("bearing_outer:pl_1:width=-1mm",
+         r"OuterRaceDefect\.width_m \(length of the defect along the rolling direction\) must "
+         r"lie in \(0\.0, 0\.1\] m; got -0\.001$"),
+        ("bearing_inner:issa:width=1mm:depth=0.2m",
+         r"InnerRaceDefect\.depth_m \(depth of the defect\) must lie in \(0\.0, 0\.1\] m; "
+         r"got 0\.2$"),
+        ("bearing_element:hssa:width=2kg", r": width: "),
+        ("bearing_outer:pl_1", r"bearing_outer needs width= \(length of the defect"),
+        # an unknown bearing, a planet that is not there: the bearings there are
+        ("bearing_outer:zz:width=1mm",
+         r"no bearing 'zz': a bearing defect names .*; bearings: issa, hssa, pl_1, pl_2, pl_3$"),
+        ("bearing_inner:pl_4:width=1mm", r"no bearing 'pl_4': .*bearings: issa, hssa, pl_1, pl_2"),
+        # a tooth fault's option: a bearing defect's own options, and only those
+        ("bearing_outer:pl_1:tooth=2:width=1mm",
+         r"cannot use 'tooth=2'; options: width \(length of the defect along the "
+         r"rolling direction\); depth \(depth of the defect\)$"),
+    ],
+)  # fmt: skip
+def test_a_bad_bearing_defect_is_refused_naming_the_bearing_field_and_what_is_valid(spec, says):
+    with pytest.raises(FaultSpecError, match=says) as refused:
+        parse_fault(spec, GRC750)
+    assert str(refused.value).startswith(f"fault {spec!r}: ")
+    assert "flank" not in str(refused.value) and "stage" not in str(refused.value)
+
+
+def test_a_bearing_defect_made_in_python_is_checked_for_its_bearing():
+    with pytest.raises(FaultSpecError, match=r"OuterRaceDefect\.bearing must be a bearing's name"):
+        OuterRaceDefect("", width_m=1e-3)
+    with pytest.raises(FaultSpecError, match=r"^no bearing 'zz': .*bearings: issa, hssa, pl_1"):
+        OuterRaceDefect("zz", width_m=1e-3).place(GRC750)
+    with pytest.raises(FaultSpecError, match=r"^no bearing 'pl_1': .*bearings: none \(gear set"):
+        OuterRaceDefect("pl_1", width_m=1e-3).place(LI2017)

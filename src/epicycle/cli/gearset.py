@@ -318,7 +318,7 @@ def faults(
     preset: PresetOption = None,
 ) -> None:
     """How to write --fault, and the gears a fault can sit on."""
-    from epicycle.gearset.faults import COMMON_OPTIONS, FAULT_KINDS, bearing_targets
+    from epicycle.gearset.faults import FAULT_KINDS, bearing_targets
 
     gs = resolve_gearset(gearset, preset)
     table = Table(title="--fault KIND:GEAR[:key=value]...")
@@ -329,7 +329,7 @@ def faults(
             f"{p.option}=… ({p.meaning}{'' if kind.default(p) is None else ', optional'})"
             for p in kind.parameters
         ]
-        options += [f"{k}=… ({meaning})" for k, meaning in COMMON_OPTIONS.items()]
+        options += [f"{k}=… ({meaning})" for k, meaning in kind.cls.placement_options.items()]
         table.add_row(kind.name, "\n".join(options))
     out = console()
     out.print(table)

@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epicycle.dynamics import static
-from epicycle.gearset.faults import ToothFault
+from epicycle.gearset.faults import Fault
 from epicycle.gearset.model import GearSet
 from epicycle.stiffness.tvms import (
     PairTable,
@@ -154,8 +154,9 @@ class GearSetModel:
     gearset
         The gear set at its operating point.
     faults
-        Tooth faults (:class:`~epicycle.gearset.faults.ToothFault`: ``MissingTooth(...)``,
-        or read by :func:`~epicycle.gearset.faults.parse_fault`).
+        Faults (:class:`~epicycle.gearset.faults.Fault`: a tooth fault such as
+        ``MissingTooth(...)`` or a bearing defect, or read by
+        :func:`~epicycle.gearset.faults.parse_fault`).
     table_points
         Points per tooth-pair stiffness table.
     mesh_stiffness
@@ -185,7 +186,7 @@ class GearSetModel:
     def __init__(
         self,
         gearset: GearSet,
-        faults: Sequence[ToothFault] = (),
+        faults: Sequence[Fault] = (),
         *,
         table_points: int = 400,
         mesh_stiffness: str | Mapping[str, float] = "tvms",

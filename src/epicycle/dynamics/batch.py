@@ -36,7 +36,7 @@ from epicycle.dynamics.response import Response
 from epicycle.dynamics.stability import divergence_limit
 from epicycle.dynamics.static import rigid_body_mode, static_state
 from epicycle.dynamics.stepping import COMPILED_METHODS, SCHEME_NAMES, choose_step, output_filter
-from epicycle.gearset.faults import ToothFault
+from epicycle.gearset.faults import Fault
 from epicycle.gearset.model import GearSet
 from epicycle.stiffness.tvms import resolve_time_origin
 
@@ -55,7 +55,7 @@ class BatchCase:
     ``gearset`` and ``faults``."""
 
     gearset: GearSet
-    faults: Sequence[ToothFault] = ()
+    faults: Sequence[Fault] = ()
     noise_snr_db: float | None = None
     seed: int = 0
     model: GearSetModel | None = field(default=None, compare=False)

@@ -329,7 +329,7 @@ def bearing_forces(model: GearSetModel) -> tuple[BearingForce, ...]:
     q = model.static_deflection()
     out = []
     for fault in defects:
-        name, planet = bearing_of(gs, fault.gear)
+        name, planet = bearing_of(gs, fault.bearing)
         layout = gs.bearings[name]
         pattern = np.zeros(model.n_dof)
         if planet is not None:

@@ -49,7 +49,7 @@ from epicycle.dynamics.stepping import (
     output_filter,
 )
 from epicycle.dynamics.threads import one_blas_thread
-from epicycle.gearset.faults import BearingDefect, ToothFault
+from epicycle.gearset.faults import BearingDefect, Fault
 from epicycle.gearset.model import GearSet
 from epicycle.stiffness.tvms import resolve_time_origin
 
@@ -72,7 +72,7 @@ def simulate(
     duration_s: float,
     *,
     fs_hz: float = 5120.0,
-    faults: Sequence[ToothFault] = (),
+    faults: Sequence[Fault] = (),
     settle_s: float = 0.05,
     time_origin: str | float = "gearset",
     method: str = "fox-goodwin",
@@ -101,8 +101,9 @@ def simulate(
     fs_hz
         Output sampling frequency (Hz); the paper uses 5120 Hz.
     faults
-        Tooth faults (:class:`~epicycle.gearset.faults.ToothFault`: ``MissingTooth(...)``,
-        or read by :func:`~epicycle.gearset.faults.parse_fault`).
+        Faults (:class:`~epicycle.gearset.faults.Fault`: a tooth fault such as
+        ``MissingTooth(...)`` or a bearing defect, or read by
+        :func:`~epicycle.gearset.faults.parse_fault`).
     settle_s
         Simulated time run before the record starts and dropped, so that the small
         transient of starting from static equilibrium has died away.
@@ -542,16 +543,17 @@ def _check_arguments(
             f"fs_hz = {fs_hz:g} Hz cannot show the mesh frequency {top:.1f} Hz: it must exceed "
             f"twice it ({2 * top:.1f} Hz); the paper uses 5120 Hz"
         )
-    if isinstance(faults, str | ToothFault) or not isinstance(faults, Sequence):
+    if isinstance(faults, str | Fault) or not isinstance(faults, Sequence):
         raise SimulationArgumentError(
-            f"faults must be a list of ToothFault (such as [epicycle.MissingTooth('p1_1')]), "
+            f"faults must be a list of faults (such as [epicycle.MissingTooth('p1_1')]), "
             f"got {faults!r}"
         )
     for fault in faults:
-        if not isinstance(fault, ToothFault):
+        if not isinstance(fault, Fault):
             raise SimulationArgumentError(
-                f"faults: {fault!r} is not a ToothFault; make one by hand "
-                "(epicycle.MissingTooth, RootCrack, SurfacePitting) or from the --fault "
+                f"faults: {fault!r} is not a fault; make one by hand "
+                "(epicycle.MissingTooth, RootCrack, SurfacePitting, a bearing defect of "
+                "epicycle.gearset.faults) or from the --fault "
                 "syntax with epicycle.parse_fault(text, gearset)"
             )
     if time_origin not in ("gearset", "fault"):

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from epicycle.dynamics.sensors import HousingSensor
-    from epicycle.gearset.faults import ToothFault
+    from epicycle.gearset.faults import Fault
     from epicycle.gearset.model import GearSet
 
 __all__ = ["Response"]
@@ -51,7 +51,7 @@ class Response:
     mesh_names: tuple[str, ...]
     mesh_force: NDArray[np.float64]
     gearset: GearSet
-    faults: tuple[ToothFault, ...] = ()
+    faults: tuple[Fault, ...] = ()
     time_origin_s: float = 0.0
     settle_s: float = 0.0
     solver: dict[str, Any] = field(default_factory=dict)

@@ -1,5 +1,5 @@
-"""Tooth faults: typed fault objects, where they sit (gear, tooth, flank), and how they are
-written on a command line.
+"""Faults: typed tooth faults and bearing defects, where they sit (gear, tooth, flank; a
+bearing), and how they are written on a command line.
 
 A fault is an object of one of the fault types, made directly in Python:
 
@@ -26,9 +26,15 @@ one at planet 1 at t = 0, a ring's tooth 0 the one at planet 1's first passage (
 :mod:`epicycle.stiffness.phasing`). ``flank`` names the mesh whose loaded flank is damaged,
 or ``both`` (the default; a missing tooth always has both).
 
+A bearing defect is written ``KIND:BEARING[:key=value]...`` (``bearing_outer``,
+``bearing_inner``, ``bearing_element``): ``BEARING`` is a shaft's bearing (``issa``) or
+``<bearing>_<n>`` for planet n's (``pl_1``), its options ``width`` and ``depth`` of the
+spall; it has no tooth, flank or stage. Both kinds are a :class:`Fault`, with their own
+bases :class:`ToothFault` and :class:`BearingDefect`.
+
 A fault object checks its own values when it is made (:class:`FaultSpecError`, naming
 the field, the value and what is valid); whether its gear, tooth and flank exist in a
-gear set is checked by :meth:`ToothFault.place`, which every user of a fault calls
+gear set is checked by :meth:`Fault.place`, which every user of a fault calls
 before any work (:func:`parse_fault` does it at once).
 
 The registry
@@ -36,13 +42,14 @@ The registry
 :data:`FAULT_KINDS` maps each kind's name to its :class:`FaultKind`: the class, its
 parameters (:class:`FaultParameter`: option name, field, quantity and unit, meaning;
 the default is the class field's) and its help text. :func:`parse_fault`,
-:attr:`ToothFault.spec` (the text a fault is written as), the ``epicycle faults``
+:attr:`Fault.spec` (the text a fault is written as), the ``epicycle faults``
 listing and the tests are all derived from it. The mesh stiffness dispatches on the
 fault's type (:func:`epicycle.stiffness.damage.damage_of`).
 
 Adding a fault kind is one class, one registry entry and its tests:
 
-1. a frozen dataclass subclass of :class:`ToothFault` here, its parameters as fields in
+1. a frozen dataclass subclass of :class:`ToothFault` (or :class:`BearingDefect`) here,
+   its parameters as fields in
    SI units (with defaults for the optional ones), decorated with
    :func:`register_fault` — the registry entry: its name on the command line, its
    :class:`FaultParameter` list, its help text and an example;
@@ -66,10 +73,10 @@ from epicycle.gearset.model import GearSet
 from epicycle.units import DIMENSIONS, UnitError, to_si
 
 __all__ = [
-    "COMMON_OPTIONS",
     "DEFAULT_CRACK_ANGLE_RAD",
     "FAULT_KINDS",
     "BearingDefect",
+    "Fault",
     "FaultKind",
     "FaultParameter",
     "FaultSpecError",
@@ -91,13 +98,6 @@ __all__ = [
 #: Liang et al. (2014): 45 degrees.
 DEFAULT_CRACK_ANGLE_RAD = math.radians(45.0)
 
-#: Options every fault kind takes.
-COMMON_OPTIONS = {
-    "tooth": "tooth number, from 0",
-    "flank": "the mesh whose loaded flank is damaged, or 'both'",
-    "stage": "the stage of the ring's toothed section (rings with several sections)",
-}
-
 
 class FaultSpecError(EpicycleError, ValueError):
     """A fault specification that cannot be used; the message says what is valid."""
@@ -116,7 +116,7 @@ class FaultParameter:
     quantity
         Its kind of quantity, a key of :data:`epicycle.units.DIMENSIONS` (``"length"``).
     unit
-        The unit it is written in by :attr:`ToothFault.spec` (``"mm"``).
+        The unit it is written in by :attr:`Fault.spec` (``"mm"``).
     meaning
         What it is, for the help.
     low, high
@@ -165,13 +165,13 @@ class FaultKind:
     cls
         Its class (:class:`RootCrack`).
     parameters
-        Its parameters besides the :data:`COMMON_OPTIONS`.
+        Its parameters besides the class's ``placement_options`` (tooth, flank, stage).
     example
-        A fault of this kind as :attr:`ToothFault.spec` writes it, for the help.
+        A fault of this kind as :attr:`Fault.spec` writes it, for the help.
     """
 
     name: str
-    cls: type[ToothFault]
+    cls: type[Fault]
     parameters: tuple[FaultParameter, ...]
     example: str
 
@@ -189,13 +189,13 @@ class FaultKind:
 #: Fault kinds by their name on the command line, in registration order.
 FAULT_KINDS: dict[str, FaultKind] = {}
 
-_Fault = TypeVar("_Fault", bound="type[ToothFault]")
+_Fault = TypeVar("_Fault", bound="type[Fault]")
 
 
 def register_fault(
     name: str, *, parameters: tuple[FaultParameter, ...] = (), example: str
 ) -> Callable[[_Fault], _Fault]:
-    """Class decorator: enter a :class:`ToothFault` subclass in :data:`FAULT_KINDS` as
+    """Class decorator: enter a :class:`Fault` subclass in :data:`FAULT_KINDS` as
     ``name`` (see :class:`FaultKind`; its help text is the class's docstring)."""
 
     def register(cls: _Fault) -> _Fault:
@@ -209,21 +209,12 @@ def register_fault(
 
 
 @dataclass(frozen=True)
-class ToothFault:
-    """A damaged tooth: the base of the fault types (:class:`MissingTooth`,
-    :class:`RootCrack`, :class:`SurfacePitting`; it is not made itself).
+class Fault:
+    """A fault of a gear set: the base of :class:`ToothFault` (a damaged tooth) and
+    :class:`BearingDefect` (a defect of a rolling bearing); it is not made itself.
 
     Parameters
     ----------
-    gear
-        The gear as written on the command line: a sun (``"s1"``), a ring (``"r"``) or
-        a planet (``"p1_1"``).
-    tooth
-        Tooth number from 0 (see the module's docstring for where tooth 0 is).
-    flank
-        Name of the mesh whose loaded flank is damaged, or ``"both"``.
-    stage
-        The stage of a ring's toothed section; needed only for a ring with several.
     spec
         The text the fault is written as; made from the fields when not given
         (:func:`parse_fault` keeps the text it read).
@@ -236,14 +227,11 @@ class ToothFault:
 
     #: Its name in :data:`FAULT_KINDS` (set by :func:`register_fault`).
     kind: ClassVar[str] = ""
-    #: False for a kind that damages the whole tooth: ``flank`` must stay ``"both"``.
-    chooses_flank: ClassVar[bool] = True
+    #: The options of :func:`parse_fault` that say where the fault sits, besides its
+    #: target (the gear or bearing after the kind), with their meanings.
+    placement_options: ClassVar[dict[str, str]] = {}
 
-    gear: str
     _: KW_ONLY
-    tooth: int = 0
-    flank: str = "both"
-    stage: str | None = None
     spec: str = field(default="", compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -251,6 +239,102 @@ class ToothFault:
         entry = FAULT_KINDS.get(type(self).kind)
         if entry is None or entry.cls is not type(self):
             raise TypeError(f"{name} is not a registered fault kind; kinds: {_kinds()}")
+        self._check_placement(name)
+        for parameter in entry.parameters:
+            value = parameter.check(name, getattr(self, parameter.attribute))
+            object.__setattr__(self, parameter.attribute, value)
+        if not self.spec:
+            object.__setattr__(self, "spec", self.format())
+
+    def _check_placement(self, name: str) -> None:
+        """Refuse (:class:`FaultSpecError`, naming ``name``'s field) a placement field of
+        the wrong type."""
+        raise NotImplementedError
+
+    @property
+    def target(self) -> str:
+        """What the fault sits on, as written after its kind (a gear, a bearing)."""
+        raise NotImplementedError
+
+    @property
+    def registered(self) -> FaultKind:
+        """This fault's entry in :data:`FAULT_KINDS`."""
+        return FAULT_KINDS[type(self).kind]
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """The kind's parameters by option name, in SI units."""
+        return {p.option: getattr(self, p.attribute) for p in self.registered.parameters}
+
+    def _parameter_parts(self) -> list[str]:
+        """The parameters as ``option=value``, defaults left out."""
+        entry = self.registered
+        return [p.format(getattr(self, p.attribute)) for p in entry.parameters
+                if getattr(self, p.attribute) != entry.default(p)]  # fmt: skip
+
+    def format(self) -> str:
+        """The fault written as :func:`parse_fault` reads it (defaults left out)."""
+        return ":".join([self.kind, self.target, *self._parameter_parts()])
+
+    def place(self, gearset: GearSet) -> PlacedFault:
+        """The fault on ``gearset``: its key and the meshes whose flank it damages (none
+        for a bearing defect).
+
+        Raises
+        ------
+        FaultSpecError
+            If where the fault sits is not in ``gearset``; the message lists what is.
+        """
+        raise NotImplementedError
+
+    @classmethod
+    def parse_placement(cls, gearset: GearSet, target: str, options: dict[str, str]) -> dict:
+        """The fields besides the target and the parameters of a fault read by
+        :func:`parse_fault` (``options``: its :attr:`placement_options` as written), checked
+        on ``gearset`` before anything else; or :class:`FaultSpecError`."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class ToothFault(Fault):
+    """A damaged tooth: the base of the tooth fault types (:class:`MissingTooth`,
+    :class:`RootCrack`, :class:`SurfacePitting`; it is not made itself).
+
+    Parameters
+    ----------
+    gear
+        The gear as written on the command line: a sun (``"s1"``), a ring (``"r"``), a
+        planet (``"p1_1"``) or a fixed-axis gear (``"g1"``).
+    tooth
+        Tooth number from 0 (see the module's docstring for where tooth 0 is).
+    flank
+        Name of the mesh whose loaded flank is damaged, or ``"both"``.
+    stage
+        The stage of a ring's toothed section; needed only for a ring with several.
+    spec
+        As :class:`Fault`'s.
+
+    Raises
+    ------
+    FaultSpecError
+        For a field of the wrong type or a parameter outside its range, naming it.
+    """
+
+    #: False for a kind that damages the whole tooth: ``flank`` must stay ``"both"``.
+    chooses_flank: ClassVar[bool] = True
+    placement_options: ClassVar[dict[str, str]] = {
+        "tooth": "tooth number, from 0",
+        "flank": "the mesh whose loaded flank is damaged, or 'both'",
+        "stage": "the stage of the ring's toothed section (rings with several sections)",
+    }
+
+    gear: str
+    _: KW_ONLY
+    tooth: int = 0
+    flank: str = "both"
+    stage: str | None = None
+
+    def _check_placement(self, name: str) -> None:
         if not isinstance(self.gear, str) or not self.gear:
             raise FaultSpecError(
                 f"{name}.gear must be a gear name such as 'p1_1'; got {self.gear!r}"
@@ -263,21 +347,11 @@ class ToothFault:
             object.__setattr__(self, "stage", str(self.stage))
         if self.stage is not None and (not isinstance(self.stage, str) or not self.stage):
             raise FaultSpecError(f"{name}.stage must be a stage id or None; got {self.stage!r}")
-        for parameter in entry.parameters:
-            value = parameter.check(name, getattr(self, parameter.attribute))
-            object.__setattr__(self, parameter.attribute, value)
-        if not self.spec:
-            object.__setattr__(self, "spec", self.format())
 
     @property
-    def registered(self) -> FaultKind:
-        """This fault's entry in :data:`FAULT_KINDS`."""
-        return FAULT_KINDS[type(self).kind]
-
-    @property
-    def parameters(self) -> dict[str, float]:
-        """The kind's parameters by option name, in SI units."""
-        return {p.option: getattr(self, p.attribute) for p in self.registered.parameters}
+    def target(self) -> str:
+        """The gear, as written."""
+        return self.gear
 
     def format(self) -> str:
         """The fault written as :func:`parse_fault` reads it (defaults left out)."""
@@ -286,11 +360,7 @@ class ToothFault:
             parts.append(f"stage={self.stage}")
         if self.tooth:
             parts.append(f"tooth={self.tooth}")
-        entry = self.registered
-        for parameter in entry.parameters:
-            value = getattr(self, parameter.attribute)
-            if value != entry.default(parameter):
-                parts.append(parameter.format(value))
+        parts += self._parameter_parts()
         if self.flank != "both":
             parts.append(f"flank={self.flank}")
         return ":".join(parts)
@@ -306,21 +376,20 @@ class ToothFault:
             description fixes (``mesh_stiffness``): damage changes the tooth-pair
             stiffness of the potential energy method, which such a mesh does not use.
         """
-        key, flanks = type(self).check_place(gearset, self.gear, self.stage, self.tooth,
-                                             self.flank)  # fmt: skip
+        key, flanks = _placement(gearset, type(self), self.gear, self.stage, self.tooth,
+                                 self.flank)  # fmt: skip
         return PlacedFault(self, key, flanks)
 
     @classmethod
-    def check_target(cls, gearset: GearSet, gear: str, stage: str | None) -> None:
-        """Refuse (:class:`FaultSpecError`) a gear that is not in ``gearset``."""
-        _gear_meshes(gearset, gear, stage)
-
-    @classmethod
-    def check_place(
-        cls, gearset: GearSet, gear: str, stage: str | None, tooth: int, flank: str
-    ) -> tuple[str, tuple[str, ...]]:
-        """(gear key, damaged flanks) on ``gearset``, or :class:`FaultSpecError`."""
-        return _placement(gearset, cls, gear, stage, tooth, flank)
+    def parse_placement(cls, gearset: GearSet, target: str, options: dict[str, str]) -> dict:
+        stage, flank = options.get("stage"), options.get("flank", "both")
+        _gear_meshes(gearset, target, stage)  # the gear is checked before the tooth
+        try:
+            tooth = int(options.get("tooth", "0"))
+        except ValueError:
+            raise FaultSpecError("tooth must be a whole number") from None
+        _placement(gearset, cls, target, stage, tooth, flank)
+        return {"tooth": tooth, "flank": flank, "stage": stage}
 
 
 @register_fault(
@@ -409,12 +478,13 @@ class SurfacePitting(ToothFault):
 
 
 @dataclass(frozen=True)
-class BearingDefect(ToothFault):
-    """A localized defect of a rolling bearing (the base of the three locations; it is
-    not made itself).
+class BearingDefect(Fault):
+    """A localized defect of a rolling bearing: the base of the three locations
+    (:class:`OuterRaceDefect`, :class:`InnerRaceDefect`, :class:`RollingElementDefect`;
+    it is not made itself).
 
-    ``gear`` names the bearing, ``<bearing>_<n>`` for the bearing of planet n of a planet
-    group (``pl_1``). The defect strikes at BPFO, BPFI or 2 × BSF
+    ``bearing`` names the bearing, ``<bearing>_<n>`` for the bearing of planet n of a
+    planet group (``pl_1``). The defect strikes at BPFO, BPFI or 2 × BSF
     (:mod:`epicycle.gearset.bearings`) with a random slip of the interval of
     :attr:`SLIP` (Randall & Antoni 2011: 1–2 %). It is a spall ``width_m`` long in the
     rolling direction and ``depth_m`` deep: each element crossing it drops in and the
@@ -423,29 +493,44 @@ class BearingDefect(ToothFault):
     (:mod:`epicycle.dynamics.bearing_defect`). It damages no tooth.
     """
 
-    chooses_flank: ClassVar[bool] = False
     #: Where the defect is: ``"outer"``, ``"inner"`` or ``"element"``.
     location: ClassVar[str] = ""
     #: Standard deviation of each interval between strikes, as a fraction of its mean.
     SLIP: ClassVar[float] = 0.015
 
+    bearing: str
     width_m: float
     #: A spall's depth; deeper than an element can drop into it (w²/8R, a few µm to tens
     #: of µm), the depth no longer matters.
     depth_m: float = 1e-4
 
-    @classmethod
-    def check_target(cls, gearset: GearSet, gear: str, stage: str | None) -> None:
-        bearing_of(gearset, gear)
+    def _check_placement(self, name: str) -> None:
+        if not isinstance(self.bearing, str) or not self.bearing:
+            raise FaultSpecError(
+                f"{name}.bearing must be a bearing's name, or <bearing>_<n> for planet n's "
+                f"bearing, such as 'pl_1'; got {self.bearing!r}"
+            )
+
+    @property
+    def target(self) -> str:
+        """The bearing, as written."""
+        return self.bearing
+
+    def place(self, gearset: GearSet) -> PlacedFault:
+        """The defect on ``gearset``: its bearing as written, damaging no mesh.
+
+        Raises
+        ------
+        FaultSpecError
+            If ``gearset`` has no such bearing; the message lists those it has.
+        """
+        bearing_of(gearset, self.bearing)
+        return PlacedFault(self, self.bearing, ())
 
     @classmethod
-    def check_place(
-        cls, gearset: GearSet, gear: str, stage: str | None, tooth: int, flank: str
-    ) -> tuple[str, tuple[str, ...]]:
-        bearing_of(gearset, gear)
-        if tooth != 0 or flank != "both" or stage is not None:
-            raise FaultSpecError("a bearing defect takes no tooth, flank or stage")
-        return gear, ()
+    def parse_placement(cls, gearset: GearSet, target: str, options: dict[str, str]) -> dict:
+        bearing_of(gearset, target)
+        return {}
 
 
 def bearing_of(gearset: GearSet, target: str) -> tuple[str, int | None]:
@@ -459,8 +544,11 @@ def bearing_of(gearset: GearSet, target: str) -> tuple[str, int | None]:
         group = gearset.planet_groups[bearings[name].on]
         if 1 <= int(number) <= group.count:
             return name, int(number) - 1
-    listed = ", ".join(bearing_targets(gearset)) or "none"
-    raise FaultSpecError(f"no bearing {target!r}; bearings: {listed}")
+    listed = ", ".join(bearing_targets(gearset)) or f"none (gear set {gearset.name!r} has none)"
+    raise FaultSpecError(
+        f"no bearing {target!r}: a bearing defect names a shaft's bearing, or "
+        f"<bearing>_<n> for planet n's; bearings: {listed}"
+    )
 
 
 def bearing_targets(gearset: GearSet) -> list[str]:
@@ -518,7 +606,7 @@ class RollingElementDefect(BearingDefect):
 
 @dataclass(frozen=True)
 class PlacedFault:
-    """A fault placed on a gear set (:meth:`ToothFault.place`).
+    """A fault placed on a gear set (:meth:`Fault.place`).
 
     Attributes
     ----------
@@ -526,19 +614,20 @@ class PlacedFault:
         The fault.
     gear
         The gear as a key of :attr:`GearSet.gears` extended to planets: a sun
-        (``"s1"``), a ring section (``"r.1"``) or a planet (``"p1_1"``).
+        (``"s1"``), a ring section (``"r.1"``) or a planet (``"p1_1"``); for a bearing
+        defect, its bearing as written.
     flanks
         Names of the meshes whose loaded flank is damaged (all the gear's meshes for
-        ``both``).
+        ``both``; none for a bearing defect).
     """
 
-    fault: ToothFault
+    fault: Fault
     gear: str
     flanks: tuple[str, ...]
 
     @property
     def tooth(self) -> int:
-        """Tooth number from 0."""
+        """Tooth number from 0 (of a :class:`ToothFault`)."""
         return self.fault.tooth
 
     @property
@@ -621,10 +710,11 @@ def _placement(
     return key, flanks
 
 
-def parse_fault(spec: str, gearset: GearSet) -> ToothFault:
-    """Read a fault written as ``KIND:GEAR[:key=value]...`` and check it on ``gearset``.
+def parse_fault(spec: str, gearset: GearSet) -> Fault:
+    """Read a fault written as ``KIND:TARGET[:key=value]...`` and check it on ``gearset``.
 
-    The fault keeps ``spec`` as its :attr:`~ToothFault.spec`.
+    ``TARGET`` is a gear for a tooth fault, a bearing for a bearing defect. The fault
+    keeps ``spec`` as its :attr:`~Fault.spec`.
 
     >>> from epicycle.gearset import load_preset
     >>> fault = parse_fault("crack:p1_1:depth=2mm", load_preset("li2017"))
@@ -634,20 +724,28 @@ def parse_fault(spec: str, gearset: GearSet) -> ToothFault:
     Raises
     ------
     FaultSpecError
-        If the kind, gear, tooth, flank or a parameter is not valid; the message lists
-        what is.
+        If the kind, the gear or bearing, the tooth, flank or stage or a parameter is not
+        valid; the message lists what is.
     """
     parts = [p.strip() for p in spec.strip().split(":")]
     if len(parts) < 2 or not parts[0] or not parts[1]:
         raise FaultSpecError(
-            f"fault {spec!r}: write KIND:GEAR[:key=value]..., e.g. 'missing_tooth:p1_1'; "
+            f"fault {spec!r}: write KIND:GEAR[:key=value]..., e.g. 'missing_tooth:p1_1', or "
+            f"KIND:BEARING[:key=value]..., e.g. 'bearing_outer:pl_1:width=2mm'; "
             f"kinds: {_kinds()}"
         )
-    kind, gear, options = parts[0], parts[1], parts[2:]
+    kind, target, options = parts[0], parts[1], parts[2:]
     if kind not in FAULT_KINDS:
+        bearing_kinds = [k for k, e in FAULT_KINDS.items() if issubclass(e.cls, BearingDefect)]
+        if kind.startswith("bearing_"):
+            where = ", ".join(f"{k} ({FAULT_KINDS[k].cls.location})" for k in bearing_kinds)
+            raise FaultSpecError(
+                f"fault {spec!r}: unknown bearing defect {kind!r}; a bearing defect is on the "
+                f"outer race, the inner race or an element: {where}"
+            )
         raise FaultSpecError(f"fault {spec!r}: unknown kind {kind!r}; kinds: {_kinds()}")
     entry = FAULT_KINDS[kind]
-    allowed = {**COMMON_OPTIONS, **{p.option: p.meaning for p in entry.parameters}}
+    allowed = {**entry.cls.placement_options, **{p.option: p.meaning for p in entry.parameters}}
     values: dict[str, str] = {}
     for option in options:
         match = re.fullmatch(r"([a-z_]+)\s*=\s*(.+)", option)
@@ -655,14 +753,8 @@ def parse_fault(spec: str, gearset: GearSet) -> ToothFault:
             listed = "; ".join(f"{k} ({v})" for k, v in allowed.items())
             raise FaultSpecError(f"fault {spec!r}: cannot use {option!r}; options: {listed}")
         values[match.group(1)] = match.group(2).strip()
-    stage, flank = values.get("stage"), values.get("flank", "both")
     try:
-        entry.cls.check_target(gearset, gear, stage)  # the gear is checked before the tooth
-        try:
-            tooth = int(values.get("tooth", "0"))
-        except ValueError:
-            raise FaultSpecError("tooth must be a whole number") from None
-        entry.cls.check_place(gearset, gear, stage, tooth, flank)
+        placement = entry.cls.parse_placement(gearset, target, values)
     except FaultSpecError as exc:
         raise FaultSpecError(f"fault {spec!r}: {exc}") from None
     parameters: dict[str, float] = {}
@@ -678,6 +770,6 @@ def parse_fault(spec: str, gearset: GearSet) -> ToothFault:
         except UnitError as exc:
             raise FaultSpecError(f"fault {spec!r}: {parameter.option}: {exc}") from None
     try:
-        return entry.cls(gear, tooth=tooth, flank=flank, stage=stage, spec=spec, **parameters)
+        return entry.cls(target, spec=spec, **placement, **parameters)
     except FaultSpecError as exc:
         raise FaultSpecError(f"fault {spec!r}: {exc}") from None

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from epicycle.gearset.errors import GearSetError
-from epicycle.gearset.faults import FaultSpecError, ToothFault, parse_fault
+from epicycle.gearset.faults import Fault, FaultSpecError, parse_fault
 from epicycle.gearset.loader import from_dict
 from epicycle.gearset.model import GearSet
 from epicycle.io import hdf5_layout as layout
@@ -52,7 +52,7 @@ def stored_gearset(path: Path, metadata: Mapping[str, Any], given: GearSet | Non
 
 def stored_faults(
     path: Path, specs: Sequence[str], gearset: GearSet | None, name: str
-) -> tuple[ToothFault, ...]:
+) -> tuple[Fault, ...]:
     """The faults of a result file made with gear set ``name``, placed on ``gearset`` (which
     is needed only if there are faults, and must carry that name)."""
     if not specs:

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from epicycle.gearset.faults import MissingTooth, PlacedFault, ToothFault
+from epicycle.gearset.faults import Fault, MissingTooth, PlacedFault, ToothFault
 from epicycle.gearset.geometry import GearGeometry
 from epicycle.gearset.model import GearSet, Mesh, ParallelMesh
 from epicycle.stiffness.contact import path_of_contact
@@ -296,7 +296,7 @@ def fault_time_origin(gearset: GearSet, fault: ToothFault) -> float:
 
 
 def resolve_time_origin(
-    gearset: GearSet, faults: Sequence[ToothFault], time_origin: str | float
+    gearset: GearSet, faults: Sequence[Fault], time_origin: str | float
 ) -> float:
     """Gear-set time of t = 0 for ``"gearset"`` (0), ``"fault"`` (the first fault's
     first contact) or a number of seconds."""
@@ -474,7 +474,7 @@ class StiffnessPlan:
 
 def stiffness_plan(
     gearset: GearSet,
-    faults: Sequence[ToothFault] = (),
+    faults: Sequence[Fault] = (),
     *,
     points: int = TABLE_POINTS,
     fillet_foundation: bool = False,
@@ -586,7 +586,7 @@ def mesh_stiffness(
     gearset: GearSet,
     time_s: ArrayLike,
     *,
-    faults: Sequence[ToothFault] = (),
+    faults: Sequence[Fault] = (),
     time_origin: str | float = "gearset",
     instances: Sequence[str] | None = None,
     points: int = TABLE_POINTS,

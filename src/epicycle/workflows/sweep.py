@@ -50,8 +50,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from epicycle.errors import EpicycleError
 from epicycle.gearset.faults import (
     BearingDefect,
+    Fault,
     FaultSpecError,
-    ToothFault,
     bearing_of,
     parse_fault,
 )
@@ -209,7 +209,7 @@ def sweep_cases(spec: SweepSpec) -> list[SweepCase]:
     return [SweepCase(i, f, s, t, noise) for i, (f, s, t) in enumerate(grid)]
 
 
-def fault_labels(fault: ToothFault | None, gearset: GearSet) -> tuple[str, str]:
+def fault_labels(fault: Fault | None, gearset: GearSet) -> tuple[str, str]:
     """(damaged member, stage) of a fault: a planet's group (``"p1"``) or the central
     member (``"s2"``, ``"r"``), and the stage(s) it meshes in (``"1"``, ``"1+2"``); a
     fixed-axis gear and its stage; a bearing defect as its diagnosis candidate
@@ -218,7 +218,7 @@ def fault_labels(fault: ToothFault | None, gearset: GearSet) -> tuple[str, str]:
     if fault is None:
         return "none", ""
     if isinstance(fault, BearingDefect):
-        name, _ = bearing_of(gearset, fault.gear)
+        name, _ = bearing_of(gearset, fault.bearing)
         layout = gearset.bearings[name]
         if layout.planet_carrier is not None:
             return f"{name}.{fault.location}", gearset.planet_groups[layout.on].stage
