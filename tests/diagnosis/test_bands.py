@@ -166,12 +166,15 @@ def test_the_bands_chosen_by_their_lines_reach_below_the_kurtosis_choice_to_a_ri
         )
     kurtogram = fast_kurtogram(x, fs, nlevel=2)
 
+    def lines(band):  # a stand-in for the negentropy: the envelope has lines at the ringing
+        return -abs(0.5 * (band[0] + band[1]) - 960.0)
+
     def narrow_around_the_ringing(bands):
         return any(lo < 960.0 < hi and hi - lo < 1280.0 for lo, hi in bands)
 
     assert narrow_around_the_ringing(
-        _kurtogram_bands(kurtogram, fs, BAND_COUNT, kurtosis_levels=1, narrowest_hz=745.0)
+        _kurtogram_bands(kurtogram, fs, BAND_COUNT, lines, kurtosis_levels=1, narrowest_hz=745.0)
     )
     assert not narrow_around_the_ringing(
-        _kurtogram_bands(kurtogram, fs, BAND_COUNT, kurtosis_levels=1, narrowest_hz=1280.0)
+        _kurtogram_bands(kurtogram, fs, BAND_COUNT, lines, kurtosis_levels=1, narrowest_hz=1280.0)
     )

@@ -593,10 +593,11 @@ def _kurtogram_bands(
     no resonance's), else the most impulsive.
 
     The bands chosen by kurtosis come from levels up to ``kurtosis_levels`` (all when
-    None); the others, chosen by their lines or filling the count, from every level of
-    ``kurtogram`` whose bands are at least ``narrowest_hz`` wide
-    (:func:`narrowest_band_hz`): a defect ringing a resonance narrower than the bands
-    the kurtosis may choose is tried in a band around it.
+    None); those chosen by their lines from every level of ``kurtogram`` whose bands are
+    at least ``narrowest_hz`` wide (:func:`narrowest_band_hz`): a defect ringing a
+    resonance narrower than the bands the kurtosis may choose is tried in a band around
+    it. When too few bands are clear of those taken, distinct ones fill the count, by
+    their lines first, then by kurtosis.
 
     Random impacts ringing their own resonance are impulsive but aperiodic: they fill the
     kurtogram's best bands at every level around that resonance, and the fault's resonance
@@ -621,15 +622,19 @@ def _kurtogram_bands(
         return all(_overlap_hz(band, _widened(b)) <= 0.0 for b in out)
 
     # the envelope spectrum only of the bands that could be taken (each costs a transform)
-    scanned = [b for b in fine[:INFOGRAM_SCAN] if clear(b) and b[0] >= above_hz]
+    scanned = [b for b in fine[:INFOGRAM_SCAN] if distinct(b) and b[0] >= above_hz]
     scanned = scanned if line_content else []
     content = {b: line_content(b) for b in scanned}
-    for band in sorted(scanned, key=lambda b: -content[b]) if scanned else fine:
+    by_lines = sorted(scanned, key=lambda b: -content[b])
+    for band in by_lines if scanned else ranked:
         if len(out) == count:
             break
         if clear(band):
             out.append(band)
-    for band in fine:  # too few clear bands: the distinct ones fill the count
+    # too few clear bands: the distinct ones fill the count, by their lines first, then by
+    # kurtosis (never from below the kurtosis choice's levels: a narrow-band disturbance
+    # would win there)
+    for band in [*by_lines, *ranked]:
         if len(out) == count:
             break
         if band not in out and distinct(band):
