@@ -148,33 +148,3 @@ def test_random_impacts_ringing_their_own_resonance_do_not_take_every_band(monke
     assert holds_train(_kurtogram_bands(kurtogram, fs, BAND_COUNT))
     monkeypatch.setattr("epicycle.diagnosis.features.DISJOINT_BANDS", 0)
     assert not holds_train(_kurtogram_bands(kurtogram, fs, BAND_COUNT))
-
-
-def test_the_bands_chosen_by_their_lines_reach_below_the_kurtosis_choice_to_a_ringing_defect():
-    # a train of impulses ringing 960 Hz in noise, where the kurtosis may choose only
-    # halves of the spectrum (level 1): the bands chosen by their lines may be as narrow as
-    # the combs need (853 Hz of a ternary level), so one of them holds the ringing without
-    # the other half of the spectrum's noise; held to the kurtosis choice's width, none does
-    rng = np.random.default_rng(6)
-    fs, n = 5120.0, 2**15
-    t = np.arange(n) / fs
-    x = rng.standard_normal(n)
-    for t0 in np.arange(0.01, n / fs, 1 / 89.6):
-        lag = t[t >= t0] - t0
-        x[t >= t0] += (
-            3.0 * np.exp(-0.03 * 2 * np.pi * 960.0 * lag) * np.sin(2 * np.pi * 960.0 * lag)
-        )
-    kurtogram = fast_kurtogram(x, fs, nlevel=2)
-
-    def lines(band):  # a stand-in for the negentropy: the envelope has lines at the ringing
-        return -abs(0.5 * (band[0] + band[1]) - 960.0)
-
-    def narrow_around_the_ringing(bands):
-        return any(lo < 960.0 < hi and hi - lo < 1280.0 for lo, hi in bands)
-
-    assert narrow_around_the_ringing(
-        _kurtogram_bands(kurtogram, fs, BAND_COUNT, lines, kurtosis_levels=1, narrowest_hz=745.0)
-    )
-    assert not narrow_around_the_ringing(
-        _kurtogram_bands(kurtogram, fs, BAND_COUNT, lines, kurtosis_levels=1, narrowest_hz=1280.0)
-    )

@@ -140,7 +140,9 @@ def _damage_score(comb: HarmonicComb) -> float:
 
 
 def _detected(comb: HarmonicComb, baseline: HarmonicComb | None) -> bool:
-    enough = comb.has_enough_harmonics
+    if comb.n_usable == 0:
+        return False
+    enough = comb.n_counted >= max(2, math.ceil(DETECTION_HARMONIC_SHARE * comb.n_usable))
     strong = comb.fraction >= DETECTION_FRACTION
     if baseline is not None:
         strong = strong and comb.power > BASELINE_GAIN * baseline.power

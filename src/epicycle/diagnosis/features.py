@@ -179,14 +179,6 @@ class HarmonicComb:
         return min(1.0, self.fraction / FULL_SCORE_FRACTION) * self.n_counted / self.n_usable
 
     @property
-    def has_enough_harmonics(self) -> bool:
-        """Whether at least ``DETECTION_HARMONIC_SHARE`` of its usable harmonics (and 2)
-        count: the half of detection that a noise envelope meets by chance in one of the
-        bands tried no more often than in one band at 3× (:func:`comb_significance`)."""
-        need = max(2, math.ceil(DETECTION_HARMONIC_SHARE * self.n_usable))
-        return self.n_usable > 0 and self.n_counted >= need
-
-    @property
     def counted(self) -> NDArray:
         """Harmonics that count as evidence: present and not a healthy line."""
         return self.present & ~self.ambiguous
@@ -299,36 +291,19 @@ def max_kurtogram_level(n_samples: int, nlevel: int = 8) -> int:
     return max(1, min(nlevel, int(math.log2(n_samples)) - 7))
 
 
-def narrowest_band_hz(found: dict[str, Candidate], margin: float = 2.0) -> float:
-    """The narrowest band whose envelope still shows what the diagnosis reads, for a band
-    chosen by its kurtosis (``margin`` 2) or by its envelope spectrum's lines (1).
+def widest_useful_level(fs: float, found: dict[str, Candidate]) -> int:
+    """The deepest kurtogram level whose bands still show what the diagnosis reads.
 
     A band of width B has an envelope with content up to B and resolves impulses about
-    1/B apart, so it must hold the highest fault harmonic looked at
-    (``COMB_HARMONICS + 0.5`` times the highest fault frequency) ``margin`` times, and
-    four times the inverse of the shortest damaged-tooth interval. The bands chosen by
-    kurtosis hold it twice: without the margin a narrow-band disturbance wins the
-    kurtogram (docs/diagnosis.md). A band chosen for its lines is not one a disturbance
-    wins by being impulsive, and needs only to hold them.
+    1/B apart, so it must hold twice the highest fault harmonic looked at
+    (``COMB_HARMONICS + 0.5`` times the highest fault frequency) and four times the inverse
+    of the shortest damaged-tooth interval. At level k the bands are fs/2^(k+1) wide.
     """
-    need = margin * (COMB_HARMONICS + 0.5) * max(c.fault_hz for c in found.values())
+    need = 2.0 * (COMB_HARMONICS + 0.5) * max(c.fault_hz for c in found.values())
     intervals = [c.impulse_interval_s for c in found.values() if c.impulse_interval_s]
     if intervals:
         need = max(need, 4.0 / min(intervals))
-    return need
-
-
-def widest_useful_level(fs: float, found: dict[str, Candidate]) -> int:
-    """The deepest kurtogram level whose bands (fs/2^(k+1) wide at level k) are all at
-    least :func:`narrowest_band_hz` wide, for the bands chosen by their kurtosis."""
-    return max(1, math.floor(math.log2(fs / (2.0 * narrowest_band_hz(found)))))
-
-
-def _line_band_level(fs: float, found: dict[str, Candidate]) -> int:
-    """The deepest kurtogram level needed for every band a choice by lines may take: the
-    first whose bands are narrower than :func:`narrowest_band_hz` with ``margin`` 1 (a
-    ternary level above it may still hold bands wide enough)."""
-    return max(1, math.ceil(math.log2(fs / (2.0 * narrowest_band_hz(found, margin=1.0)))))
+    return max(1, math.floor(math.log2(fs / (2.0 * need))))
 
 
 def _line_bins(ses_hz: NDArray, ses: NDArray, low_hz: float, high_hz: float) -> list[int]:
@@ -574,13 +549,7 @@ def _widened(band: tuple[float, float]) -> tuple[float, float]:
 
 
 def _kurtogram_bands(
-    kurtogram: Kurtogram,
-    fs: float,
-    count: int,
-    line_content=None,
-    above_hz: float = 0.0,
-    kurtosis_levels: int | None = None,
-    narrowest_hz: float = 0.0,
+    kurtogram: Kurtogram, fs: float, count: int, line_content=None, above_hz: float = 0.0
 ) -> list[tuple[float, float]]:
     """The kurtogram's ``count`` best bands, best first, each overlapping none taken before
     it by more than ``BAND_OVERLAP`` of the wider one's width (a band half as wide inside
@@ -592,20 +561,11 @@ def _kurtogram_bands(
     fundamentals and the shaft orders has an envelope full of their beats, lines that are
     no resonance's), else the most impulsive.
 
-    The bands chosen by kurtosis come from levels up to ``kurtosis_levels`` (all when
-    None); those chosen by their lines from every level of ``kurtogram`` whose bands are
-    at least ``narrowest_hz`` wide (:func:`narrowest_band_hz`): a defect ringing a
-    resonance narrower than the bands the kurtosis may choose is tried in a band around
-    it. When too few bands are clear of those taken, distinct ones fill the count, by
-    their lines first, then by kurtosis.
-
     Random impacts ringing their own resonance are impulsive but aperiodic: they fill the
     kurtogram's best bands at every level around that resonance, and the fault's resonance
     elsewhere would otherwise never be tried. Their envelope spectrum is smooth (one
     event's), a damaged tooth's is lines."""
-    coarse = kurtogram if kurtosis_levels is None else kurtogram.coarsest(kurtosis_levels)
-    ranked = _ranked_bands(coarse, fs)
-    fine = [b for b in _ranked_bands(kurtogram, fs) if b[1] - b[0] >= narrowest_hz * (1 - 1e-9)]
+    ranked = _ranked_bands(kurtogram, fs)
     out: list[tuple[float, float]] = []
 
     def distinct(band: tuple[float, float]) -> bool:
@@ -622,19 +582,15 @@ def _kurtogram_bands(
         return all(_overlap_hz(band, _widened(b)) <= 0.0 for b in out)
 
     # the envelope spectrum only of the bands that could be taken (each costs a transform)
-    scanned = [b for b in fine[:INFOGRAM_SCAN] if distinct(b) and b[0] >= above_hz]
+    scanned = [b for b in ranked[:INFOGRAM_SCAN] if clear(b) and b[0] >= above_hz]
     scanned = scanned if line_content else []
     content = {b: line_content(b) for b in scanned}
-    by_lines = sorted(scanned, key=lambda b: -content[b])
-    for band in by_lines if scanned else ranked:
+    for band in sorted(scanned, key=lambda b: -content[b]) if scanned else ranked:
         if len(out) == count:
             break
         if clear(band):
             out.append(band)
-    # too few clear bands: the distinct ones fill the count, by their lines first, then by
-    # kurtosis (never from below the kurtosis choice's levels: a narrow-band disturbance
-    # would win there)
-    for band in [*by_lines, *ranked]:
+    for band in ranked:  # too few clear bands: the distinct ones fill the count
         if len(out) == count:
             break
         if band not in out and distinct(band):
@@ -892,21 +848,13 @@ def extract_features(
     lap("sidebands")
     residual, separation_words = _separated(x, fs, gearset, found, separation, uncountable)
     lap("separation")
-    deepest = max_kurtogram_level(x.size, nlevel)
-    levels = min(deepest, widest_useful_level(fs, found))
-    # one kurtogram down to the narrowest band the choice by lines may take; the kurtosis
-    # gate and the bands chosen by kurtosis read its levels up to ``levels``
-    deep = fast_kurtogram(
-        residual, fs, nlevel=max(levels, min(deepest, _line_band_level(fs, found)))
-    )
-    kurtogram = deep.coarsest(levels)
+    levels = min(max_kurtogram_level(x.size, nlevel), widest_useful_level(fs, found))
+    kurtogram = fast_kurtogram(residual, fs, nlevel=levels)
     lap("kurtogram")
     spectrum = np.fft.rfft(residual)
     line_content = functools.partial(_line_content, spectrum, residual.size, fs, found)
     lowest_mesh = min(s.mesh_frequency_hz for s in gearset.kinematics.all_stages.values())
-    bands = _kurtogram_bands(deep, fs, BAND_COUNT, line_content, lowest_mesh, levels,
-                             narrowest_band_hz(found, margin=1.0))  # fmt: skip
-    del deep
+    bands = _kurtogram_bands(kurtogram, fs, BAND_COUNT, line_content, lowest_mesh)
     significance = comb_significance(len(bands))
     base_residual = base_spectrum = None
     if baseline is not None:  # the baseline's residual made as the record's
@@ -925,12 +873,10 @@ def extract_features(
                                      found, lines, shaft_of, significance, {})  # fmt: skip
         combs = _band_combs(spectrum, residual.size, fs, band, found, lines, shaft_of,
                             significance, base_combs)  # fmt: skip
-        tried.append((band, max(c.score for c in combs.values())))
-        # a band where a comb has enough harmonics first: the threshold's correction holds
-        # the chance of that in any band tried to one band's, so keeping it costs nothing
-        rank = max((c.has_enough_harmonics, c.score) for c in combs.values())
-        if best is None or rank > best[0]:
-            best = (rank, band, combs, base_combs)
+        score = max(c.score for c in combs.values())
+        tried.append((band, score))
+        if best is None or score > best[0]:
+            best = (score, band, combs, base_combs)
     # not needed beyond the band search (line_content holds the spectrum too)
     del spectrum, line_content, base_residual, base_spectrum
     assert best is not None

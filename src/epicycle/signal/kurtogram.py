@@ -564,23 +564,6 @@ class Kurtogram:
         """Row of the grid holding the maximum."""
         return _level_to_row(self.level, self.nlevel)
 
-    def coarsest(self, nlevel: int) -> Kurtogram:
-        """The kurtogram of levels 0 to ``nlevel`` only (at most :attr:`nlevel`), as
-        :func:`fast_kurtogram` with that ``nlevel`` makes it: a band's kurtosis does not
-        depend on how deep the tree goes below it.
-
-        >>> import numpy as np
-        >>> x = np.random.default_rng(0).standard_normal(2**13)
-        >>> deep, shallow = fast_kurtogram(x, 1000.0, 4), fast_kurtogram(x, 1000.0, 2)
-        >>> bool(np.array_equal(deep.coarsest(2).grid, shallow.grid))
-        True
-        """
-        if not 1 <= nlevel <= self.nlevel:
-            raise ValueError(f"nlevel must be between 1 and {self.nlevel}, got {nlevel}")
-        # 3·2**nlevel columns: every 2**(self.nlevel − nlevel)-th of the finer grid's
-        grid = self.grid[: 2 * nlevel, :: 2 ** (self.nlevel - nlevel)]
-        return _from_grid(grid, self.fs, nlevel, self.kurtosis)
-
     @property
     def band_fs_hz(self) -> float:
         """Sampling rate of :meth:`band_signal` (``fs·2**-level = 2·bw``)."""
@@ -645,11 +628,7 @@ def fast_kurtogram(
     arr = _validate(x, fs, nlevel, kurtosis)
     fs = float(fs)
     nlevel = int(nlevel)
-    return _from_grid(_kurtogram_grid(arr, nlevel, kurtosis), fs, nlevel, kurtosis)
-
-
-def _from_grid(grid: NDArray, fs: float, nlevel: int, kurtosis: str) -> Kurtogram:
-    """The kurtogram of ``grid`` (laid out as ``Kwav``), its maximum located."""
+    grid = _kurtogram_grid(arr, nlevel, kurtosis)
     levels = _row_levels(nlevel)
     ncols = grid.shape[1]
     frequencies = fs * (np.arange(ncols) + 0.5) / (2 * ncols)
