@@ -123,6 +123,21 @@ def test_an_existing_dataset_is_kept_unless_overwriting_is_asked(li2017, tmp_pat
     assert len(_manifest(tmp_path)) == 1
 
 
+@pytest.mark.parametrize("keep", [{}, {"force": True}])
+def test_records_of_another_grid_are_refused_as_they_would_not_be_in_the_manifest(
+    li2017, tmp_path, keep
+):
+    earlier = sweep_cases(SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], **SHORT))
+    (tmp_path / earlier[0].record_names[0]).write_bytes(b"")
+    (tmp_path / "notes.h5").write_bytes(b"")  # not a sweep's record: none of its business
+    spec = SweepSpec.checked(speeds_rpm=[800], loads_nm=[200], **SHORT)
+    says = r"1 record\(s\) of another sweep .* \(0000_healthy_700rpm_200Nm_clean_s0\.h5\)"
+    with pytest.raises(SweepError, match=says):
+        check_sweep(li2017, spec, tmp_path, **keep)
+    (tmp_path / earlier[0].record_names[0]).unlink()
+    check_sweep(li2017, spec, tmp_path, **keep)
+
+
 @pytest.mark.parametrize("keep", [{"resume": True}, {"force": True}])
 def test_a_zarr_sweep_is_resumed_or_overwritten_only_with_its_store(li2017, tmp_path, keep):
     spec = SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], **SHORT)

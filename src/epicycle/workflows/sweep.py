@@ -75,6 +75,8 @@ __all__ = [
 MANIFEST = "manifest.csv"
 #: The gear set and the sweep spec a directory's records were made with (for ``resume``).
 SPEC_FILE = "sweep.json"
+#: What :meth:`SweepCase.record_name` makes: a record of some sweep, in any directory.
+RECORD_NAME = re.compile(r"\d{4}_.+_s\d+\.h5")
 MANIFEST_COLUMNS = (
     "record", "fault", "member", "stage", "speed_rpm", "load_nm", "snr_db", "seed",
     "duration_s", "fs_hz", "channels",
@@ -353,11 +355,8 @@ def check_sweep(
     names = [MANIFEST, SPEC_FILE, *dataset, *(n for c in cases for n in c.record_names)]
     clashes = [n for n in names if (out / n).exists()]
     if clashes and not (force or resume):
-        shown = ", ".join(clashes[:3]) + (
-            f" and {len(clashes) - 3} more" if len(clashes) > 3 else ""
-        )
         raise SweepError(
-            f"sweep: {out} already holds {shown}; choose another directory, allow "
+            f"sweep: {out} already holds {_first_few(clashes)}; choose another directory, allow "
             "overwriting (--force) or keep what is there and run the rest (--resume)"
         )
     stale = [n for n in (STORE, PARTIAL_STORE, MANIFEST_PARQUET) if not zarr and (out / n).exists()]
@@ -367,9 +366,22 @@ def check_sweep(
             "would leave out of step with its records and manifest.csv; run it with zarr "
             "(--zarr) too, or remove them"
         )
+    foreign = sorted(
+        p.name for p in out.glob("*.h5") if RECORD_NAME.fullmatch(p.name) and p.name not in names
+    ) if out.is_dir() else []  # fmt: skip
+    if foreign:
+        raise SweepError(
+            f"sweep: {out} holds {len(foreign)} record(s) of another sweep that this one would "
+            f"not rewrite ({_first_few(foreign)}): its manifest would not list them; remove "
+            "them or choose another directory"
+        )
     if resume and clashes:
         _check_resumable(out, gearset, spec)
     return channels, cases, out
+
+
+def _first_few(names: list[str]) -> str:
+    return ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
 
 
 def _provenance(gearset: GearSet, spec: SweepSpec) -> dict:
@@ -525,7 +537,9 @@ def run_sweep(
         either, the simulations run here, one after another.
     force
         Overwrite records and a manifest that are already there; without it (or
-        ``resume``), the sweep refuses to start and names them.
+        ``resume``), the sweep refuses to start and names them. Records of another sweep
+        that this one would not rewrite (another grid) are refused with or without it: the
+        directory would hold records its manifest does not list.
     resume
         Keep the simulations whose records are all there (from an interrupted run of the
         same sweep) and run the others; the manifest lists them all.
