@@ -120,6 +120,23 @@ def test_a_baseline_of_another_gear_set_is_refused(saved, tmp_path):
     _one_line_error(result, f"the baseline {other}", "'simple_planetary'", "'li2017'")
 
 
+def test_a_speed_other_than_the_one_the_file_states_is_refused_naming_both(saved):
+    result = runner.invoke(app, ["diagnose", str(saved["p1"]), "--speed", "1000"])
+    _one_line_error(result, f"{saved['p1']} was recorded at 700 r/min", "1000 r/min of --speed")
+
+
+def test_a_baseline_recorded_at_another_speed_is_refused_naming_both(saved, tmp_path):
+    import h5py
+
+    other = tmp_path / "healthy_1000rpm.h5"
+    shutil.copy(saved["healthy"], other)
+    with h5py.File(other, "a") as f:
+        f.attrs["input_speed_rpm"] = 1000.0
+    result = runner.invoke(app, ["diagnose", str(saved["p1"]), "--baseline", str(other)])
+    _one_line_error(result, f"baseline {other} was recorded at 1000 r/min",
+                    "diagnosed at 700 r/min (file attribute input_speed_rpm)")  # fmt: skip
+
+
 def test_the_json_names_every_input_and_where_it_came_from(saved):
     from epicycle._version import __version__
 

@@ -23,7 +23,7 @@ from epicycle.cli.common import (
     resolve_gearset,
     writing,
 )
-from epicycle.cli.provenance import check_same_gearset, diagnosis_gearset, recorded_speed_rpm
+from epicycle.cli.provenance import check_same_gearset, diagnosis_gearset, diagnosis_speed_rpm
 
 if TYPE_CHECKING:
     from epicycle.report import Provenance
@@ -87,7 +87,11 @@ def diagnose(
     preset: DiagnosePresetOption = None,
     speed: Annotated[
         float | None,
-        typer.Option("--speed", help="Input speed in r/min when the record was taken."),
+        typer.Option(
+            "--speed",
+            help="Input speed in r/min when the record was taken; checked against the "
+            "file's (and the baseline's), if it states one.",
+        ),
     ] = None,
     fs: Annotated[
         float | None,
@@ -159,13 +163,7 @@ def diagnose(
     gs, gs_origin = diagnosis_gearset(record, gearset, preset)
     if reference is not None:
         check_same_gearset(reference, gs)
-    if speed is not None:
-        speed_source = "--speed"
-    else:
-        speed = recorded_speed_rpm(record)
-        if speed is None:
-            raise fail(f"{signal} does not say the input speed: give --speed RPM")
-        speed_source = "file attribute input_speed_rpm"
+    speed, speed_source = diagnosis_speed_rpm(record, reference, speed)
     gs = at_operating(gs, speed)
     if tacho is None:  # with a tacho the speed, and so the length needed, follow from it
         for rec in (record, reference):

@@ -23,6 +23,7 @@ __all__ = [
     "RecordedGearSet",
     "check_same_gearset",
     "diagnosis_gearset",
+    "diagnosis_speed_rpm",
     "recorded_gearset",
     "recorded_speed_rpm",
 ]
@@ -72,6 +73,42 @@ def recorded_speed_rpm(record: Record) -> float | None:
     speed = record.metadata.get("input_speed_rpm")
     valid = isinstance(speed, int | float) and not isinstance(speed, bool) and math.isfinite(speed)
     return float(speed) if valid else None
+
+
+def diagnosis_speed_rpm(
+    record: Record, baseline: Record | None, speed_rpm: float | None
+) -> tuple[float, str]:
+    """The input speed (r/min) to diagnose ``record`` at, and where it came from.
+
+    ``--speed`` (``speed_rpm``) or the speed the record's file states; where both are there
+    they must agree, as must the speed a baseline's file states: a record diagnosed at a
+    speed it was not taken at is read against the wrong fault frequencies.
+    """
+    recorded = recorded_speed_rpm(record)
+    if speed_rpm is None:
+        if recorded is None:
+            raise fail(f"{record.path} does not say the input speed: give --speed RPM")
+        speed_rpm, source = recorded, "file attribute input_speed_rpm"
+    else:
+        source = "--speed"
+        if recorded is not None and not _same_speed(recorded, speed_rpm):
+            raise fail(
+                f"{record.path} was recorded at {recorded:g} r/min (its attribute "
+                f"input_speed_rpm), not the {speed_rpm:g} r/min of --speed: leave --speed out "
+                "or give the file's"
+            )
+    base = None if baseline is None else recorded_speed_rpm(baseline)
+    if base is not None and not _same_speed(base, speed_rpm):
+        raise fail(
+            f"baseline {baseline.path} was recorded at {base:g} r/min (its attribute "
+            f"input_speed_rpm), the record is diagnosed at {speed_rpm:g} r/min ({source}): "
+            "the baseline must be of the same speed"
+        )
+    return speed_rpm, source
+
+
+def _same_speed(a_rpm: float, b_rpm: float) -> bool:
+    return math.isclose(a_rpm, b_rpm, rel_tol=1e-6)
 
 
 def _option_text(gearset: Path | None, preset: str | None) -> str:
