@@ -49,6 +49,13 @@ def test_typo_in_a_key_is_named_with_its_line_and_a_suggestion():
     assert [p.path for p in err.problems] == [("members", "s1", "masss")]
 
 
+def test_a_key_of_another_table_is_named_as_misplaced_not_as_a_typo_of_itself():
+    text = _edited('name = "p2r"', 'name = "p2r"\ninput = "s2"')
+    message = str(_fails(text))
+    assert "unknown key 'input' here (a key of another table" in message
+    assert "did you mean" not in message
+
+
 def test_missing_field_points_at_its_table():
     text = _edited('face_width = "38.5 mm"\n', "")
     with pytest.raises(GearSetError) as info:

@@ -76,7 +76,10 @@ def _message(error: dict, vocabulary: list[str]) -> str:
     if kind == "extra_forbidden":
         key = str(error["loc"][-1])
         close = difflib.get_close_matches(key, vocabulary, n=1, cutoff=0.75)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        if key in vocabulary:  # spelt right, in the wrong table: suggesting itself says nothing
+            hint = " here (a key of another table: is a [table] header missing above it?)"
+        else:
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
         return f"unknown key {key!r}{hint}"
     if kind == "missing":
         return "required field is missing"
