@@ -118,7 +118,17 @@ def test_a_column_that_never_turns_is_refused_as_a_channel_and_left_out_by_defau
     record = read_signal(path, fs=FS)
     assert record.channel == "acc"
     assert record.channel_source == (
-        "the table's only signal column; left out as never turning (a counter or ramp): 'sample'"
+        "the table's only signal column; left out as never turning "
+        "(constant, a counter or a ramp): 'sample'"
+    )
+
+
+def test_a_constant_column_is_left_out_by_default_and_said_to_be_constant(tmp_path):
+    path = _write(tmp_path / "x.csv", "gain,acc", [["1"] * N, _cells(_x())])
+    record = read_signal(path, fs=FS)
+    assert record.channel == "acc"
+    assert "left out as never turning (constant, a counter or a ramp): 'gain'" in (
+        record.channel_source
     )
 
 

@@ -124,7 +124,9 @@ def _table_column(path: Path, table: _Table, channel: str | int | None) -> tuple
     candidates = [i for i in signals if i not in table.never_turning]
     ramps = [table.names[i] for i in signals if i in table.never_turning]
     ramp_note = (
-        f"; left out as never turning (a counter or ramp): {_listing(ramps)}" if ramps else ""
+        f"; left out as never turning (constant, a counter or a ramp): {_listing(ramps)}"
+        if ramps
+        else ""
     )
     if not candidates:
         raise _error(path, f"the table holds no signal column{ramp_note}")
