@@ -118,6 +118,25 @@ def test_diagnose_order_tracks_with_a_tacho_column(li2017, tmp_path):
     assert data["findings"][0]["step"] == "order tracking"
 
 
+def test_a_tacho_far_from_the_speed_given_is_refused_naming_both_and_the_pulse_count(tmp_path):
+    # a once-per-revolution tacho at 700 r/min read as two pulses a revolution gives 350
+    # r/min: diagnosed at that, every fault frequency would be halved
+    t = np.arange(4 * 5120) / 5120
+    table = np.column_stack([t, np.random.default_rng(3).normal(size=t.size),
+                             np.mod(t * 700 / 60, 1) < 0.5])  # fmt: skip
+    path = tmp_path / "run.csv"
+    np.savetxt(path, table, delimiter=",", header="time_s,acc,tacho", comments="")
+    args = ["diagnose", str(path), "--preset", "li2017", "--speed", "700", "--channel", "acc",
+            "--tacho", "tacho", "--pulses-per-rev", "2"]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    message = " ".join(result.output.split())
+    assert "tacho channel 'tacho' at 2 pulse(s) per revolution gives a mean speed of 350" in (
+        message
+    )
+    assert "the speed is 700 r/min (--speed); check --pulses-per-rev" in message
+
+
 def test_demo_refuses_a_record_too_short_before_simulating(tmp_path):
     result = runner.invoke(app, ["demo", "--out", str(tmp_path / "d"), "--duration", "1"])
     assert result.exit_code == 2

@@ -164,6 +164,9 @@ def diagnose(
     if reference is not None:
         check_same_gearset(reference, gs)
     speed, speed_source = diagnosis_speed_rpm(record, reference, speed)
+    for path, train, rec in ((signal, pulses, record), (baseline, base_pulses, reference)):
+        if train is not None:
+            _check_tacho_speed(path, tacho, train, rec.fs_hz, pulses_per_rev, speed, speed_source)
     gs = at_operating(gs, speed)
     if tacho is None:  # with a tacho the speed, and so the length needed, follow from it
         for rec in (record, reference):
@@ -200,6 +203,34 @@ def diagnose(
             out.print(table)
         if report is not None:
             out.print(f"wrote {page}")
+
+
+#: How far (as a ratio) a tacho's mean speed may lie from the speed given or stated.
+TACHO_SPEED_RATIO = 1.25
+
+
+def _check_tacho_speed(
+    path: Path, channel: str, train, fs_hz: float, pulses_per_rev: int, speed_rpm: float,
+    speed_source: str,
+) -> None:  # fmt: skip
+    """Refuse a tacho whose mean speed is far from the speed given or stated: a wrong
+    --pulses-per-rev or channel, which would have the record diagnosed at a multiple of its
+    speed (only the direction is taken from the speed given)."""
+    from epicycle.signal.tsa import tacho_pulse_times
+
+    try:
+        times = tacho_pulse_times(train, fs_hz, pulses_per_rev=pulses_per_rev)
+    except ValueError:
+        return  # the diagnosis names what is wrong with the tacho itself
+    tacho_rpm = 60.0 * (times.size - 1) / pulses_per_rev / (times[-1] - times[0])
+    ratio = tacho_rpm / abs(speed_rpm)
+    if max(ratio, 1.0 / ratio) > TACHO_SPEED_RATIO:
+        raise fail(
+            f"{path}: tacho channel {channel!r} at {pulses_per_rev} pulse(s) per revolution "
+            f"gives a mean speed of {tacho_rpm:.4g} r/min, but the speed is {abs(speed_rpm):g} "
+            f"r/min ({speed_source}); check --pulses-per-rev, the tacho channel and the speed "
+            f"(they must agree within a factor {TACHO_SPEED_RATIO:g})"
+        )
 
 
 def _check_long_enough(record, gs) -> None:
