@@ -725,6 +725,18 @@ def test_generic_hdf5_with_several_datasets_needs_a_dataset_path(tmp_path):
         read_signal(path, channel="c", fs=FS)
 
 
+def test_a_file_of_2d_arrays_only_says_it_holds_no_channel_rather_than_an_empty_list(tmp_path):
+    path = tmp_path / "x.h5"
+    with h5py.File(path, "w") as f:
+        f.create_dataset("data", data=np.ones((1000, 2)))
+    with pytest.raises(SignalInputError, match=r"the file holds no 1-D numeric dataset$"):
+        read_signal(path, fs=FS)
+    with pytest.raises(SignalInputError, match=r"numeric dataset; the file's: none$"):
+        read_signal(path, channel="data", fs=FS)
+    with pytest.raises(SignalInputError, match=r"'data:0'; 1-D numeric datasets: none$"):
+        read_signal(path, channel="data:0", fs=FS)
+
+
 def test_a_bad_fs_attribute_is_rejected(tmp_path):
     path = tmp_path / "x.h5"
     with h5py.File(path, "w") as f:

@@ -133,6 +133,8 @@ def _as_index(channel: str | int) -> int | None:
 
 
 def _listing(names: list[str], most: int = 12) -> str:
+    if not names:
+        return "none"
     shown = ", ".join(repr(n) for n in names[:most])
     return shown + (f", … ({len(names)} in all)" if len(names) > most else "")
 

@@ -597,7 +597,8 @@ def _read_generic_hdf5(path: Path, f, channel: str | int | None) -> _Channel:
             what = "is a group"
         raise _error(
             path,
-            f"{wanted!r} {what}; a channel is a 1-D numeric dataset: {_listing(list(datasets))}",
+            f"{wanted!r} {what}; a channel is a 1-D numeric dataset; the file's: "
+            f"{_listing(list(datasets))}",
         )
     name = _by_name(path, list(datasets), wanted, "1-D numeric dataset")
     dataset = datasets[name]
