@@ -39,15 +39,16 @@ def test_diagnose_against_a_baseline_with_a_report(saved, tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("extra", "says"),
+    ("record", "extra", "says"),
     [
-        (["--speed", "0"], "--speed must be a non-zero"),
-        (["--channel", "acc:nothing"], "acc:nothing"),
-        (["--speed", "100"], "needs at least 21 s"),
+        ("p1", ["--speed", "0"], "--speed must be a non-zero"),
+        ("p1", ["--channel", "acc:nothing"], "acc:nothing"),
+        # the CSV does not state its speed (the HDF5 file would refuse 100 for its 700)
+        ("p1.csv", ["--preset", "li2017", "--speed", "100"], "needs at least 21 s"),
     ],
 )
-def test_diagnose_refuses_what_it_cannot_do(saved, extra, says):
-    result = runner.invoke(app, ["diagnose", str(saved["p1"]), *extra])
+def test_diagnose_refuses_what_it_cannot_do(saved, record, extra, says):
+    result = runner.invoke(app, ["diagnose", str(saved[record]), *extra])
     assert result.exit_code == 2
     assert says in result.output.replace("\n", " ")
 
