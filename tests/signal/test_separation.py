@@ -83,18 +83,29 @@ def test_bad_arguments_are_named(kwargs, match):
         cepstral_prewhitening(np.ones(64) + np.arange(64), **kwargs)
 
 
-def test_a_long_records_predictor_comes_from_its_lags_summed_directly(monkeypatch):
-    """A long record's autocorrelation is summed lag by lag rather than through a padded
-    FFT (its copies would cost memory); the two give the same residual to rounding."""
+@pytest.mark.parametrize("block", [1000, 4096, None])
+def test_the_predictor_summed_block_by_block_is_the_one_of_its_definition(monkeypatch, block):
+    """The autocorrelation and the prediction-error filter are taken block by block (direct
+    sums would cost the record's length times the order: minutes at 1 MHz); whatever the
+    blocks, the residual is that of the biased autocorrelation's lags summed directly, the
+    Yule-Walker predictor and the filter applied sample by sample, to rounding."""
     import importlib
 
+    from scipy.linalg import solve_toeplitz
+    from scipy.signal import lfilter
+
     separation = importlib.import_module("epicycle.signal.separation")
+    if block is not None:  # several blocks of a short record, as a long one has
+        monkeypatch.setattr(separation, "_block_samples", lambda order: block)
     x, _ = mesh_and_impulses()
-    by_transform = linear_prediction_residual(x, FS, memory_s=0.005)
-    monkeypatch.setattr(separation, "LONG_SAMPLES", x.size)
-    by_lags = linear_prediction_residual(x, FS, memory_s=0.005)
-    assert not np.array_equal(by_lags, by_transform)  # the other path was taken
-    np.testing.assert_allclose(by_lags, by_transform, rtol=0, atol=1e-9 * np.max(np.abs(x)))
+    order = round(0.005 * FS)
+    centred = x - x.mean()
+    lags = np.array([np.dot(centred[: x.size - k], centred[k:]) for k in range(order + 1)])
+    predictor = solve_toeplitz(lags[:-1], lags[1:])
+    expected = lfilter(np.concatenate(([1.0], -predictor)), [1.0], centred)
+    expected[:order] = 0.0
+    residual = linear_prediction_residual(x, FS, memory_s=0.005)
+    np.testing.assert_allclose(residual, expected, rtol=0, atol=1e-9 * np.max(np.abs(x)))
 
 
 def test_a_complex_record_is_refused():

@@ -25,11 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.fft import next_fast_len
 from scipy.linalg import solve_toeplitz
-from scipy.signal import lfilter, resample
+from scipy.signal import correlate, oaconvolve, resample
 
-from epicycle.signal._long_fft import LONG_SAMPLES
 from epicycle.signal.checks import check_band, check_fs, check_signal, optional_fs
 
 __all__ = ["cepstral_prewhitening", "linear_prediction_residual", "synchronous_residual"]
@@ -182,22 +180,49 @@ def linear_prediction_residual(x: ArrayLike, fs: float, *, memory_s: float = 0.0
             f"({2 / fs_:g} s to {arr.size / 10 / fs_:g} s at fs = {fs_:g} Hz), got {memory_s!r}"
         )
     centred = arr - arr.mean()
-    n = centred.size
-    if n >= LONG_SAMPLES:
-        # a long record: its few lags summed directly, without a padded transform's copies
-        lags = [np.dot(centred[: n - k], centred[k:]) for k in range(order + 1)]
-        autocorrelation = np.array(lags) / n
-    else:
-        # lags up to the order only: zero padding by the order keeps them free of wrap-around
-        size = next_fast_len(n + order, real=True)
-        spectrum = np.fft.rfft(centred, size)
-        autocorrelation = np.fft.irfft(np.abs(spectrum) ** 2, size)[: order + 1] / n
+    autocorrelation = _autocorrelation(centred, order)
     if autocorrelation[0] <= 0.0:
         raise ValueError("x is constant: there is nothing to predict")
     coefficients = solve_toeplitz(autocorrelation[:-1], autocorrelation[1:])
-    residual = lfilter(np.concatenate(([1.0], -coefficients)), [1.0], centred)
+    residual = _fir_filtered(centred, np.concatenate(([1.0], -coefficients)))
     residual[:order] = 0.0  # no past to predict these from: their error is not a residual
     return residual
+
+
+def _block_samples(order: int) -> int:
+    """Samples a block of the predictor's sums spans: long against the order, so that the
+    overlap each block carries is small, and bounded, so that its transforms' scratch is."""
+    return max(1 << 16, 8 * order)
+
+
+def _autocorrelation(centred: NDArray, order: int) -> NDArray:
+    """Lags 0…``order`` of the record's biased autocorrelation, block by block by FFT: the
+    direct sums cost the record's length times the order (minutes for a 10 ms predictor at
+    1 MHz), a transform of the whole record padded by the order a whole-record scratch."""
+    n, block = centred.size, _block_samples(order)
+    lags = np.zeros(order + 1)
+    for start in range(0, n, block):
+        head = centred[start : start + block]
+        tail = centred[start : start + head.size + order]
+        if tail.size < head.size + order:  # the record ends: the lags past it are zero
+            tail = np.pad(tail, (0, head.size + order - tail.size))
+        lags += correlate(tail, head, mode="valid", method="fft")
+    return lags / n
+
+
+def _fir_filtered(centred: NDArray, taps: NDArray) -> NDArray:
+    """``centred`` through the FIR filter ``taps`` (zero before the record), block by block
+    by overlap-add: a direct filter costs the length times the taps."""
+    n, order = centred.size, taps.size - 1
+    block = _block_samples(order)
+    out = np.empty(n)
+    for start in range(0, n, block):
+        stop = min(start + block, n)
+        segment = centred[max(start - order, 0) : stop]
+        if start < order:
+            segment = np.concatenate((np.zeros(order - start), segment))
+        out[start:stop] = oaconvolve(segment, taps, mode="valid")
+    return out
 
 
 def synchronous_residual(x: ArrayLike, fs: float, *, periods_s: tuple[float, ...]) -> NDArray:
