@@ -1,14 +1,15 @@
 """What every ``epicycle`` command shares: the app, the gear-set options, the console,
 errors, and the checks of output paths.
 
-The command modules import only Typer, Rich and the standard library at module level
-and the rest of epicycle inside each command, so ``epicycle --help`` loads neither
-pint, NumPy, SciPy nor pydantic (tests/cli/test_cli_startup.py). They are written without
+The command modules import only Typer and the standard library at module level and the
+rest of epicycle, and Rich, inside each command, so ``epicycle --help`` loads neither
+pint, NumPy, SciPy nor pydantic (tests/cli/test_cli_startup.py), and ``epicycle info``,
+which prints plain text tables (:mod:`epicycle.cli.tables`), no Rich. They are written without
 ``from __future__ import annotations``: Typer reads the annotations of every command on
 every run, and annotations kept as strings would be compiled and evaluated each time
 (12 ms of each start-up); names imported for type checking only are quoted.
 
-Everything printed goes through :func:`console`, which prints text as written: a file
+Everything else printed goes through :func:`console`, which prints text as written: a file
 name, key, column or value a user wrote is never read as Rich markup or emoji codes
 (``"Time [s]"``, ``"[/x]"`` and ``":100:"`` print as they are). Styles are given as
 :class:`rich.text.Text` styles, never as markup.
@@ -23,12 +24,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.text import Text
 
 from epicycle.gearset.defaults import DEFAULT_PRESET
 
 if TYPE_CHECKING:
+    from rich.console import Console
     from rich.progress import Progress
 
     from epicycle.gearset import GearSet
@@ -93,8 +93,10 @@ LoadOption = Annotated[
 ]
 
 
-def console(*, stderr: bool = False) -> Console:
+def console(*, stderr: bool = False) -> "Console":
     """A console that prints strings as written: no markup, no emoji codes, no highlighting."""
+    from rich.console import Console
+
     return Console(stderr=stderr, markup=False, emoji=False, highlight=False)
 
 
@@ -117,6 +119,8 @@ def progress_bar() -> "Progress":
 
 def fail(message: str, code: int = 2) -> typer.Exit:
     """Print ``message`` as one error line on stderr; the exit to raise."""
+    from rich.text import Text
+
     line = Text.assemble(("error:", "bold red"), " ", message)
     console(stderr=True).print(line, soft_wrap=True)
     return typer.Exit(code)

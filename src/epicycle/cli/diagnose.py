@@ -6,8 +6,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
-from rich.text import Text
 
 from epicycle.cli.common import (
     GearsetOption,
@@ -26,12 +24,24 @@ from epicycle.cli.common import (
 from epicycle.cli.provenance import check_same_gearset, diagnosis_gearset, recorded_speed_rpm
 
 if TYPE_CHECKING:
+    from rich.text import Text
+
     from epicycle.report import Provenance
 
-_MARKS = {True: Text("✔", style="green"), False: Text("✘", style="red"), None: Text("–")}
+
+def _mark(supports: bool | None) -> "Text":
+    """A green tick for yes, a red cross for no, a dash for neither."""
+    from rich.text import Text
+
+    return {True: Text("✔", style="green"), False: Text("✘", style="red"), None: Text("–")}[
+        supports
+    ]
 
 
-def _diagnosis_tables(result, provenance: "Provenance") -> list[Table]:
+def _diagnosis_tables(result, provenance: "Provenance") -> list:
+    from rich.table import Table
+    from rich.text import Text
+
     verdict = result.summary.upper()
     head = Table(title=f"{result.gearset_name} at {result.speed_rpm:g} r/min", show_header=False)
     head.add_row("verdict", Text(verdict, style="bold"))
@@ -47,7 +57,7 @@ def _diagnosis_tables(result, provenance: "Provenance") -> list[Table]:
     for col in ("step", "finding", "✔", "score"):
         steps.add_column(col)
     for f in result.findings:
-        steps.add_row(f.step, f.statement, _MARKS[f.supports], f"{f.score:.2f}")
+        steps.add_row(f.step, f.statement, _mark(f.supports), f"{f.score:.2f}")
     inputs = Table(title="diagnosed from", show_header=False)
     for label, text in provenance.rows().items():
         inputs.add_row(label, text)
@@ -266,6 +276,8 @@ def demo(
                 )  # fmt: skip
         except (ReportExistsError, DiagnosisError, SimulationError) as exc:
             raise fail(str(exc)) from None
+    from rich.table import Table
+
     table = Table(title=f"{gs.name}: simulated records diagnosed ({out}/index.html)")
     for col in ("case", "fault", "verdict", "stage", "gear", "conf.", "interval ms", "right"):
         table.add_column(col)
@@ -274,7 +286,7 @@ def demo(
         table.add_row(
             case.name, case.fault or "none", d.verdict, d.stage or "—", d.member or "—",
             f"{d.confidence:.2f}", case.interval_text,
-            _MARKS[case.correct],
+            _mark(case.correct),
         )  # fmt: skip
     table.caption = "interval: measured (expected from the geometry)"
     out_console = console()

@@ -6,8 +6,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich import box
-from rich.table import Table
 
 from epicycle.cli.common import (
     GearsetOption,
@@ -21,6 +19,7 @@ from epicycle.cli.common import (
     resolve_gearset,
     writing,
 )
+from epicycle.cli.tables import TextTable, terminal_width
 
 if TYPE_CHECKING:
     from epicycle.gearset.model import GearSet
@@ -30,24 +29,9 @@ def _deg(rad: float) -> str:
     return f"{math.degrees(rad):.3f}"
 
 
-def _table(title: str, columns: tuple[str, ...], text: tuple[str, ...]) -> Table:
-    """A table with ``columns``, the ``text`` ones left-justified and the numbers right.
-
-    Cells are never wrapped or cut (a number or a mesh name in pieces misleads); the
-    headers break where they say ``\n``. Without vertical rules every table of ``info``
-    fits 80 columns.
-    """
-    table = Table(
-        title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, collapse_padding=True
-    )
-    for col in columns:
-        table.add_column(col, justify="left" if col in text else "right", no_wrap=True)
-    return table
-
-
-def _tables(summary: dict[str, Any]) -> list[Table]:
+def _tables(summary: dict[str, Any]) -> list[TextTable]:
     op = summary["operating"]
-    head = Table(title=f"Gear set {summary['gearset']['name']}", show_header=False)
+    head = TextTable(f"Gear set {summary['gearset']['name']}")
     head.add_row("source", str(summary["gearset"]["source"]))
     if summary["gearset"]["reference"]:
         head.add_row("reference", summary["gearset"]["reference"])
@@ -67,7 +51,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
                 f"{len(paths)} field{'s' if len(paths) != 1 else ''} missing: {_shortened(paths)}",
             )
 
-    members = _table(
+    members = TextTable(
         "Members",
         ("member", "kind", "speed\n(Hz)", "speed\n(r/min)", "rel. carrier\n(Hz)", "torque\n(N·m)"),
         text=("member", "kind"),
@@ -82,7 +66,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             f"{m['torque_nm']:.2f}",
         )
 
-    stages = _table(
+    stages = TextTable(
         "Stages",
         ("stage", "kind", "planets", "mesh\nfreq. (Hz)", "mesh\nperiod (s)", "Willis\nratio",
          "drive\n(carrier\nframe)"),
@@ -99,7 +83,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             "sun → ring" if s["sun_drives_in_carrier_frame"] else "ring → sun",
         )
 
-    meshes = _table(
+    meshes = TextTable(
         "Meshes",
         ("mesh", "stage", "kind", "centre dist.\n(mm)", "α_w (°)", "contact\nratio"),
         text=("mesh", "kind"),
@@ -115,7 +99,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             f"{m['contact_ratio']:.3f}" if geometric else "–",
         )
 
-    frequencies = _table(
+    frequencies = TextTable(
         "Mesh, assembly-phase and hunting-tooth frequencies",
         ("mesh", "teeth", "mesh\nfreq. (Hz)", "assembly\nphases", "phase\nfreq. (Hz)",
          "hunting\ntooth (Hz)"),
@@ -131,11 +115,13 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
             f"{m['hunting_tooth_hz']:.5f}",
         )
 
-    faults = _table("Fault characteristic frequencies", ("gear", "frequency (Hz)"), text=("gear",))
+    faults = TextTable(
+        "Fault characteristic frequencies", ("gear", "frequency (Hz)"), text=("gear",)
+    )
     for name, f in summary["fault_frequencies_hz"].items():
         faults.add_row(name, f"{f:.4f}")
 
-    timing = _table(
+    timing = TextTable(
         "Damaged planet tooth: meshes, interval and period",
         ("planet", "first → second\nmesh", "interval\n(s)", "impulses\n(s)", "period\n(s)",
          "contact\n(mesh periods)"),
@@ -164,7 +150,7 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
     for sid, s in summary["stages"].items():
         tri = s.get("meshed_planet_triangle")
         if tri:
-            t = Table(title=f"Stage {sid}: meshed-planet triangle", show_header=False)
+            t = TextTable(f"Stage {sid}: meshed-planet triangle")
             t.add_row("angle at carrier centre (°)", _deg(tri["angle_at_centre_rad"]))
             t.add_row("angle at sun-side planet (°)", _deg(tri["angle_at_sun_planet_rad"]))
             t.add_row("angle at ring-side planet (°)", _deg(tri["angle_at_ring_planet_rad"]))
@@ -173,9 +159,9 @@ def _tables(summary: dict[str, Any]) -> list[Table]:
     return out
 
 
-def _parallel_tables(summary: dict[str, Any]) -> Table:
+def _parallel_tables(summary: dict[str, Any]) -> TextTable:
     """Fixed-axis stages and the shafts their gears sit on, as one table per kind."""
-    table = _table(
+    table = TextTable(
         "Fixed-axis stages and shafts",
         ("stage / shaft", "gears (teeth) / members", "mesh freq.\n(Hz)", "speed\n(r/min)",
          "ratio", "torque\n(N·m)"),
@@ -202,20 +188,20 @@ def _parallel_tables(summary: dict[str, Any]) -> Table:
     return table
 
 
-def _bearing_tables(bearings: dict[str, Any]) -> list[Table]:
+def _bearing_tables(bearings: dict[str, Any]) -> list[TextTable]:
     """The bearings: where each race turns, their characteristic frequencies, modulation."""
-    where = _table(
+    where = TextTable(
         "Rolling bearings",
         ("bearing", "on", "inner race\non", "outer race\non", "load zone\nfixed to", "n",
          "d / D (mm)", "φ (°)"),
         text=("bearing", "on", "inner race\non", "outer race\non", "load zone\nfixed to"),
     )  # fmt: skip
-    rates = _table(
+    rates = TextTable(
         "Bearing frequencies (Hz); an element defect repeats at 2 × BSF",
         ("bearing", "Δ race\nspeed", "BPFO", "BPFI", "BSF", "2 × BSF", "FTF"),
         text=("bearing",),
     )
-    modulation = _table(
+    modulation = TextTable(
         "Bearing defects: modulation rates (Hz) as a fixed sensor sees them",
         ("bearing", "outer race", "inner race", "element"),
         text=("bearing", "outer race", "inner race", "element"),
@@ -274,9 +260,8 @@ def info(
     if as_json:
         typer.echo(json.dumps(summary, indent=2))
         return
-    out = console()
-    for table in _tables(summary):
-        out.print(table)
+    width = terminal_width()
+    typer.echo("\n\n".join(table.render(width) for table in _tables(summary)))
 
 
 @app.command()
@@ -318,6 +303,8 @@ def faults(
     preset: PresetOption = None,
 ) -> None:
     """How to write --fault, and the gears a fault can sit on."""
+    from rich.table import Table
+
     from epicycle.gearset.faults import COMMON_OPTIONS, FAULT_KINDS, bearing_targets
 
     gs = resolve_gearset(gearset, preset)

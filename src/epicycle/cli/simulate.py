@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.table import Table
 
 from epicycle.cli.common import (
     GearsetOption,
@@ -177,6 +176,8 @@ def simulate(
         with writing(plot), atomic_write(plot) as partial:
             shown.plot(channels[0], path=partial)
         typer.echo(f"wrote {plot}")
+    from rich.table import Table
+
     table = Table(title=f"{gs.name}: {duration:g} s at {fs:g} Hz", show_header=False)
     table.add_row("faults", ", ".join(f.spec for f in faults) or "none")
     table.add_row("solver", str(info["method"]))
@@ -287,6 +288,8 @@ def modes(
     if out is not None:
         check_output(out, overwrite=force, option="--out")
     result = modal_analysis(GearSetModel(gs, mesh_stiffness="mean"))
+    from rich.table import Table
+
     table = Table(title=f"Modes of {gs.name} (mean mesh stiffness)")
     for col in ("mode", "frequency (Hz)", "type"):
         table.add_column(col, justify="right" if col != "type" else "left")

@@ -5,7 +5,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from epicycle.cli.common import (
     GearsetOption,
@@ -104,6 +103,8 @@ def stiffness(
                 result.save(out)
         typer.echo(f"wrote {out}")
         return
+    from rich.table import Table
+
     table = Table(title=f"Mesh stiffness, {duration:g} s at {fs:g} Hz")
     for col in (
         "mesh",

@@ -5,7 +5,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from epicycle.cli.common import (
     GearsetOption,
@@ -162,6 +161,8 @@ def sweep(
         raise fail(f"{exc}; run the same command with --resume to complete it", 130) from None
     except (SweepError, ClusterError) as exc:
         raise fail(str(exc)) from None
+    from rich.table import Table
+
     table = Table(title=f"{gs.name}: sweep into {out}", show_header=False)
     table.add_row("records", f"{len(result.rows)} ({result.simulations} simulations run)")
     table.add_row("grid", f"{len(spec.faults)} faults × {len(spec.speeds_rpm)} speeds × "
