@@ -243,6 +243,32 @@ def test_a_failed_write_is_one_line(code, says, tmp_path, monkeypatch):
     assert said == f"error: cannot write {target}: {says}"
 
 
+# ------------------------------------------------------ a preset named where a file goes
+
+GEARSET_COMMANDS = ["info", "faults", "stiffness", "simulate", "modes", "demo", "sweep"]
+
+
+@pytest.mark.parametrize("command", GEARSET_COMMANDS)
+def test_a_preset_given_as_a_file_is_refused_with_the_option_to_write(command, tmp_path):
+    out = [str(tmp_path / "out")] if command == "sweep" else []
+    said = _refused(runner.invoke(app, [command, *out, "--gearset", "li2017"]))
+    assert "--gearset li2017: no such file" in said
+    assert "use --preset li2017" in said
+
+
+@pytest.mark.parametrize("command", [c for c in GEARSET_COMMANDS if c != "sweep"])
+def test_a_preset_given_as_an_argument_is_refused_with_the_option_to_write(command):
+    said = _refused(runner.invoke(app, [command, "li2017"]))
+    assert "unexpected extra argument(s) (li2017)" in said
+    assert "use --preset li2017" in said
+
+
+def test_an_extra_argument_that_names_no_preset_is_refused_without_a_hint():
+    said = _refused(runner.invoke(app, ["info", "nothing"]))
+    assert "unexpected extra argument(s) (nothing)" in said
+    assert "--preset" not in said.split("(nothing)")[1]
+
+
 # ---------------------------------------------------------------- no traceback, ever
 
 BAD_ARGUMENTS = [

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
+from typer.core import TyperCommand
 
 from epicycle.gearset.defaults import DEFAULT_PRESET
 
@@ -73,6 +74,30 @@ def _options(
     ] = False,
 ) -> None:
     """Options that come before the command."""
+
+
+class GearsetCommand(TyperCommand):
+    """A command that takes ``--gearset``/``--preset``: a built-in gear set's name written
+    as an argument (``epicycle info li2017``) is refused with the option to write."""
+
+    def parse_args(self, ctx, args: list[str]) -> list[str]:
+        ctx.allow_extra_args = True  # the arguments left over are looked at here
+        rest = super().parse_args(ctx, args)
+        if ctx.args and not ctx.resilient_parsing:
+            extra = " ".join(ctx.args)
+            hints = [preset_hint(arg) for arg in ctx.args]
+            ctx.fail(f"Got unexpected extra argument(s) ({extra}){''.join(hints)}")
+        return rest
+
+
+def preset_hint(name: str) -> str:
+    """``"; li2017 is a built-in gear set: use --preset li2017"`` if ``name`` is a preset's
+    name, else ``""``: what to add to an error about a file or argument named ``name``."""
+    from epicycle.gearset import list_presets
+
+    if name not in list_presets():
+        return ""
+    return f"; {name} is a built-in gear set: use --preset {name}"
 
 
 GearsetOption = Annotated[
@@ -202,6 +227,8 @@ def resolve_gearset(
     if gearset is not None and preset is not None:
         raise fail("give either --gearset FILE or --preset NAME, not both")
     check_operating(speed, load)
+    if gearset is not None and not gearset.exists() and preset_hint(str(gearset)):
+        raise fail(f"--gearset {gearset}: no such file{preset_hint(str(gearset))}")
     try:
         gs = load_file(gearset) if gearset is not None else load_preset(preset or DEFAULT_PRESET)
         if needs is not None:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     PresetOption,
     app,
@@ -85,7 +86,7 @@ DiagnosePresetOption = Annotated[
 ]
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def diagnose(
     signal: Annotated[
         Path,
@@ -238,7 +239,7 @@ def _naming_files(message: str, record: Path, baseline: Path | None) -> str:
     return f"{record}: {message}"
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def demo(
     out: Annotated[
         Path, typer.Option("--out", "-o", help="Directory for records and reports.")

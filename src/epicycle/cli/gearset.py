@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     LoadOption,
     PresetOption,
@@ -238,7 +239,7 @@ def _shortened(paths: list[str], shown: int = 4) -> str:
     return ", ".join(paths[:shown]) + (f" and {more} more" if more > 0 else "")
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def info(
     gearset: GearsetOption = None,
     preset: PresetOption = None,
@@ -297,7 +298,7 @@ def export_preset(
     typer.echo(f"wrote {out}")
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def faults(
     gearset: GearsetOption = None,
     preset: PresetOption = None,

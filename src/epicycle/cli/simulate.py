@@ -11,6 +11,7 @@ from typing import Annotated, Any
 import typer
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     LoadOption,
     PresetOption,
@@ -35,7 +36,7 @@ DurationOption = Annotated[
 ]
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def simulate(
     gearset: GearsetOption = None,
     preset: PresetOption = None,
@@ -271,7 +272,7 @@ def _diagnosable(gs, duration_s: float) -> str:
             f"--duration {diagnosable_duration_s(gs):g} makes such a record")  # fmt: skip
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def modes(
     gearset: GearsetOption = None,
     preset: PresetOption = None,

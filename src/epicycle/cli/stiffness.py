@@ -7,6 +7,7 @@ from typing import Annotated
 import typer
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     LoadOption,
     PresetOption,
@@ -20,7 +21,7 @@ from epicycle.cli.common import (
 )
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def stiffness(
     gearset: GearsetOption = None,
     preset: PresetOption = None,

@@ -7,6 +7,7 @@ from typing import Annotated
 import typer
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     PresetOption,
     app,
@@ -33,7 +34,7 @@ def _snrs(values: list[str] | None) -> list[float | None]:
     return out
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def sweep(
     out: Annotated[
         Path, typer.Argument(help="Directory for the records and manifest.csv.", file_okay=False)
