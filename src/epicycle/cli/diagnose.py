@@ -1,6 +1,5 @@
 """``epicycle diagnose`` and ``epicycle demo``: the diagnosis of records."""
 
-import json
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -206,6 +205,8 @@ def diagnose(
             except ReportExistsError as exc:
                 raise fail(str(exc)) from None
     if as_json:
+        import json
+
         typer.echo(json.dumps({**result.to_dict(), "provenance": provenance.to_dict()}))
     else:
         out = console()

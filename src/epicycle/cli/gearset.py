@@ -1,6 +1,5 @@
 """``epicycle info``, ``presets``, ``export-preset`` and ``faults``: the gear set itself."""
 
-import json
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -259,6 +258,8 @@ def info(
     gs = resolve_gearset(gearset, preset, speed, load)
     summary = gearset_summary(gs)
     if as_json:
+        import json
+
         typer.echo(json.dumps(summary, indent=2))
         return
     width = terminal_width()
