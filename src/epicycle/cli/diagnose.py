@@ -21,7 +21,7 @@ from epicycle.cli.common import (
     resolve_gearset,
     writing,
 )
-from epicycle.cli.provenance import check_same_gearset, diagnosis_gearset, recorded_speed_rpm
+from epicycle.cli.provenance import check_same_gearset, diagnosis_gearset, diagnosis_speed_rpm
 
 if TYPE_CHECKING:
     from rich.text import Text
@@ -97,7 +97,11 @@ def diagnose(
     preset: DiagnosePresetOption = None,
     speed: Annotated[
         float | None,
-        typer.Option("--speed", help="Input speed in r/min when the record was taken."),
+        typer.Option(
+            "--speed",
+            help="Input speed in r/min when the record was taken; checked against the "
+            "file's (and the baseline's), if it states one.",
+        ),
     ] = None,
     fs: Annotated[
         float | None,
@@ -169,13 +173,10 @@ def diagnose(
     gs, gs_origin = diagnosis_gearset(record, gearset, preset)
     if reference is not None:
         check_same_gearset(reference, gs)
-    if speed is not None:
-        speed_source = "--speed"
-    else:
-        speed = recorded_speed_rpm(record)
-        if speed is None:
-            raise fail(f"{signal} does not say the input speed: give --speed RPM")
-        speed_source = "file attribute input_speed_rpm"
+    speed, speed_source = diagnosis_speed_rpm(record, reference, speed)
+    for path, train, rec in ((signal, pulses, record), (baseline, base_pulses, reference)):
+        if train is not None:
+            _check_tacho_speed(path, tacho, train, rec.fs_hz, pulses_per_rev, speed, speed_source)
     gs = at_operating(gs, speed)
     if tacho is None:  # with a tacho the speed, and so the length needed, follow from it
         for rec in (record, reference):
@@ -214,6 +215,34 @@ def diagnose(
             out.print(table)
         if report is not None:
             out.print(f"wrote {page}")
+
+
+#: How far (as a ratio) a tacho's mean speed may lie from the speed given or stated.
+TACHO_SPEED_RATIO = 1.25
+
+
+def _check_tacho_speed(
+    path: Path, channel: str, train, fs_hz: float, pulses_per_rev: int, speed_rpm: float,
+    speed_source: str,
+) -> None:  # fmt: skip
+    """Refuse a tacho whose mean speed is far from the speed given or stated: a wrong
+    --pulses-per-rev or channel, which would have the record diagnosed at a multiple of its
+    speed (only the direction is taken from the speed given)."""
+    from epicycle.signal.tsa import tacho_pulse_times
+
+    try:
+        times = tacho_pulse_times(train, fs_hz, pulses_per_rev=pulses_per_rev)
+    except ValueError:
+        return  # the diagnosis names what is wrong with the tacho itself
+    tacho_rpm = 60.0 * (times.size - 1) / pulses_per_rev / (times[-1] - times[0])
+    ratio = tacho_rpm / abs(speed_rpm)
+    if max(ratio, 1.0 / ratio) > TACHO_SPEED_RATIO:
+        raise fail(
+            f"{path}: tacho channel {channel!r} at {pulses_per_rev} pulse(s) per revolution "
+            f"gives a mean speed of {tacho_rpm:.4g} r/min, but the speed is {abs(speed_rpm):g} "
+            f"r/min ({speed_source}); check --pulses-per-rev, the tacho channel and the speed "
+            f"(they must agree within a factor {TACHO_SPEED_RATIO:g})"
+        )
 
 
 def _check_long_enough(record, gs) -> None:
