@@ -5,9 +5,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     PresetOption,
     app,
@@ -34,7 +34,7 @@ def _snrs(values: list[str] | None) -> list[float | None]:
     return out
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def sweep(
     out: Annotated[
         Path, typer.Argument(help="Directory for the records and manifest.csv.", file_okay=False)
@@ -162,6 +162,8 @@ def sweep(
         raise fail(f"{exc}; run the same command with --resume to complete it", 130) from None
     except (SweepError, ClusterError) as exc:
         raise fail(str(exc)) from None
+    from rich.table import Table
+
     table = Table(title=f"{gs.name}: sweep into {out}", show_header=False)
     table.add_row("records", f"{len(result.rows)} ({result.simulations} simulations run)")
     table.add_row("grid", f"{len(spec.faults)} faults × {len(spec.speeds_rpm)} speeds × "
