@@ -5,9 +5,9 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from epicycle.cli.common import (
+    GearsetCommand,
     GearsetOption,
     LoadOption,
     PresetOption,
@@ -21,7 +21,7 @@ from epicycle.cli.common import (
 )
 
 
-@app.command()
+@app.command(cls=GearsetCommand)
 def stiffness(
     gearset: GearsetOption = None,
     preset: PresetOption = None,
@@ -104,6 +104,8 @@ def stiffness(
                 result.save(out)
         typer.echo(f"wrote {out}")
         return
+    from rich.table import Table
+
     table = Table(title=f"Mesh stiffness, {duration:g} s at {fs:g} Hz")
     for col in (
         "mesh",
