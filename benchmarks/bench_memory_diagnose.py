@@ -14,8 +14,23 @@ small step in the signal every 20 s; the verdict is reported, not judged, here. 
 ``epicycle simulate -o run.csv`` writes them) and diagnosed with ``--preset li2017 --speed
 700``.
 
-    python benchmarks/bench_memory_diagnose.py [--csv] [DURATION_S ...]
-    (default: 10 60 600 3600)
+Two variants exercise order tracking, which resamples the whole record at uniform shaft
+angle:
+
+- ``--tacho``: the same records with a ``tacho`` channel, a square wave of one pulse per
+  input revolution at the recorded speed, diagnosed with ``--tacho tacho``;
+- ``--wander``: the records' time warped so that the input speed wanders by
+  ±``WANDER_FRACTION`` at ``WANDER_HZ`` about the recorded speed (the repeated record read
+  at the warped sample positions, linearly interpolated), which the tacho-less speed
+  tracker (``signal/speed.py``) follows and the record is resampled at its angle.
+
+With ``--where`` each record is diagnosed once more inside this process under
+:mod:`tracemalloc`, a thread sampling the allocated total and the main thread's stack
+(``sys._current_frames``) every few milliseconds; the stack at the highest sample is
+printed (epicycle's frames only): where the peak is.
+
+    python benchmarks/bench_memory_diagnose.py [--csv] [--tacho] [--wander] [--where]
+        [DURATION_S ...]   (default: 10 60 600 3600)
 
 Target (issue #14): a 1-hour record within 1 GB.
 """
@@ -26,7 +41,10 @@ import json
 import os
 import subprocess
 import sys
+import threading
 import time
+import traceback
+import tracemalloc
 from pathlib import Path
 
 import h5py
@@ -42,6 +60,10 @@ DURATIONS_S = (10.0, 60.0, 600.0, 3600.0)
 CHANNEL = "rot_acc:r"
 BLOCK_SAMPLES = 1 << 20
 NOISE_FRACTION = 0.1
+TACHO = "tacho"
+WANDER_FRACTION = 0.01
+WANDER_HZ = 0.05
+WHERE_INTERVAL_S = 0.002
 
 
 def base_record() -> Path:
@@ -55,14 +77,25 @@ def base_record() -> Path:
     return path
 
 
-def record_of(duration_s: float) -> Path:
-    """An epicycle HDF5 record of ``duration_s``: the base record repeated (and cut)."""
-    path = CACHE / f"li2017_p2r_{duration_s:g}s_noise.h5"
+def _warped_position(index: np.ndarray) -> np.ndarray:
+    """The base record's sample position read at each sample ``index`` of a wandering
+    record: the angle of a speed ``1 + WANDER_FRACTION·sin(2π·WANDER_HZ·t)`` times the
+    recorded one, in samples of the base."""
+    t = index / FS_HZ
+    w = 2.0 * np.pi * WANDER_HZ
+    return FS_HZ * (t + WANDER_FRACTION * (1.0 - np.cos(w * t)) / w)
+
+
+def record_of(duration_s: float, kind: str = "") -> Path:
+    """An epicycle HDF5 record of ``duration_s``: the base record repeated (and cut); with
+    ``kind`` "tacho" a tacho channel added, with "wander" its speed wandering."""
+    path = CACHE / f"li2017_p2r_{duration_s:g}s_noise{kind and '_' + kind}.h5"
     if path.exists():
         return path
     with h5py.File(base_record(), "r") as base:
         x = base["channels"][CHANNEL][()]
         attrs = dict(base.attrs)
+    revolution_hz = float(attrs["input_speed_rpm"]) / 60.0
     rng = np.random.default_rng(round(duration_s))
     noise_rms = NOISE_FRACTION * float(np.sqrt(np.mean(x**2)))
     n = round(duration_s * FS_HZ)
@@ -70,12 +103,23 @@ def record_of(duration_s: float) -> Path:
     with h5py.File(partial, "w") as f:
         f.attrs.update(attrs)
         time_s = f.create_dataset("time_s", shape=(n,), dtype="f8")
-        channel = f.create_group("channels").create_dataset(CHANNEL, shape=(n,), dtype="f8")
+        channels = f.create_group("channels")
+        channel = channels.create_dataset(CHANNEL, shape=(n,), dtype="f8")
+        tacho = channels.create_dataset(TACHO, shape=(n,), dtype="f8") if kind == "tacho" else None
         for start in range(0, n, BLOCK_SAMPLES):
             stop = min(n, start + BLOCK_SAMPLES)
             index = np.arange(start, stop)
             time_s[start:stop] = index / FS_HZ
-            channel[start:stop] = x[index % x.size] + noise_rms * rng.standard_normal(index.size)
+            if kind == "wander":
+                position = _warped_position(index)
+                low = np.floor(position).astype(np.int64)
+                share = position - low
+                clean = x[low % x.size] * (1.0 - share) + x[(low + 1) % x.size] * share
+            else:
+                clean = x[index % x.size]
+            channel[start:stop] = clean + noise_rms * rng.standard_normal(index.size)
+            if tacho is not None:
+                tacho[start:stop] = (index / FS_HZ * revolution_hz) % 1.0 < 0.5
     partial.replace(path)
     return path
 
@@ -97,10 +141,17 @@ def csv_of(duration_s: float) -> Path:
     return path
 
 
-def measure(path: Path) -> tuple[float, float, str]:
-    command = [sys.executable, "-m", "epicycle", "diagnose", str(path), "--json"]
+def diagnose_arguments(path: Path) -> list[str]:
+    arguments = ["diagnose", str(path), "--json"]
     if path.suffix == ".csv":
-        command += ["--preset", "li2017", "--speed", "700"]
+        arguments += ["--preset", "li2017", "--speed", "700"]
+    if "_tacho" in path.stem:
+        arguments += ["--tacho", TACHO]
+    return arguments
+
+
+def measure(path: Path) -> tuple[float, float, str]:
+    command = [sys.executable, "-m", "epicycle", *diagnose_arguments(path)]
     start = time.perf_counter()
     child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     # wait4 reaps the child and gives its own resource usage (ru_maxrss in KiB on Linux)
@@ -114,22 +165,65 @@ def measure(path: Path) -> tuple[float, float, str]:
     return usage.ru_maxrss * 1024.0, wall, verdict.strip()
 
 
+def where_peak(path: Path) -> tuple[float, list[str]]:
+    """The highest allocated total sampled while ``epicycle diagnose`` runs in this process,
+    and epicycle's frames of the main thread's stack then."""
+    from epicycle.cli import app
+
+    main_thread = threading.main_thread().ident
+    best: list = [0, []]
+    done = threading.Event()
+
+    def sample() -> None:
+        while not done.wait(WHERE_INTERVAL_S):
+            current = tracemalloc.get_traced_memory()[0]
+            if current > best[0]:
+                frame = sys._current_frames().get(main_thread)
+                best[:] = [current, traceback.extract_stack(frame) if frame else []]
+
+    tracemalloc.start()
+    sampler = threading.Thread(target=sample, daemon=True)
+    sampler.start()
+    stdout = sys.stdout
+    try:
+        sys.stdout = open(os.devnull, "w")
+        app(diagnose_arguments(path), standalone_mode=False)
+    finally:
+        sys.stdout.close()
+        sys.stdout = stdout
+        done.set()
+        sampler.join()
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    frames = [f"{Path(f.filename).name}:{f.lineno} {f.name}" for f in best[1]
+              if "epicycle" in f.filename]  # fmt: skip
+    print(f"        tracemalloc peak {peak / 2**20:.0f} MB; highest sample "
+          f"{best[0] / 2**20:.0f} MB at")  # fmt: skip
+    return peak, frames
+
+
 def main() -> None:
     args = sys.argv[1:]
+    flags = {"--csv", "--tacho", "--wander", "--where"}
     with_csv = "--csv" in args
-    durations = [float(a) for a in args if a != "--csv"] or list(DURATIONS_S)
+    kinds = [k for k in ("tacho", "wander") if f"--{k}" in args] or [""]
+    durations = [float(a) for a in args if a not in flags] or list(DURATIONS_S)
     print(describe())
     print(f"epicycle diagnose, li2017 {FAULT}, {FS_HZ:g} Hz; MB = 2**20 bytes")
-    print(f"{'record':>7s} {'length':>8s} {'samples':>10s} {'peak RSS':>10s} {'per sample':>11s} "
+    print(f"{'record':>11s} {'length':>8s} {'samples':>10s} {'peak RSS':>10s} {'per sample':>11s} "
           f"{'wall':>7s}  verdict")  # fmt: skip
     for duration in durations:
         n = round(duration * FS_HZ)
-        for kind, path in (("HDF5", record_of(duration)), ("CSV", with_csv and csv_of(duration))):
-            if not path:
-                continue
+        records = [(f"HDF5{k and '+' + k}", record_of(duration, k)) for k in kinds]
+        if with_csv:
+            records.append(("CSV", csv_of(duration)))
+        for label, path in records:
             rss, wall, verdict = measure(path)
-            print(f"{kind:>7s} {duration:7g}s {n:10d} {rss / 2**20:8.0f} MB {rss / n:8.1f} B "
+            print(f"{label:>11s} {duration:7g}s {n:10d} {rss / 2**20:8.0f} MB {rss / n:8.1f} B "
                   f"{wall:6.1f}s  {verdict}")  # fmt: skip
+            if "--where" in args:
+                _, frames = where_peak(path)
+                print("\n".join(f"          {f}" for f in frames))
 
 
 if __name__ == "__main__":
