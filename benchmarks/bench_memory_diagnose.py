@@ -24,10 +24,11 @@ angle:
   at the warped sample positions, linearly interpolated), which the tacho-less speed
   tracker (``signal/speed.py``) follows and the record is resampled at its angle.
 
-With ``--where`` each record is diagnosed once more inside this process under
-:mod:`tracemalloc`, a thread sampling the allocated total and the main thread's stack
-(``sys._current_frames``) every few milliseconds; the stack at the highest sample is
-printed (epicycle's frames only): where the peak is.
+With ``--where`` each record is diagnosed once more inside this process, a thread sampling
+the resident set size (``/proc/self/statm``: it counts what compiled code allocates, which
+:mod:`tracemalloc` does not see) and the main thread's stack (``sys._current_frames``) every
+few milliseconds; the stack at the highest sample is printed (epicycle's frames only): where
+the peak is.
 
     python benchmarks/bench_memory_diagnose.py [--csv] [--tacho] [--wander] [--where]
         [DURATION_S ...]   (default: 10 60 600 3600)
@@ -44,7 +45,6 @@ import sys
 import threading
 import time
 import traceback
-import tracemalloc
 from pathlib import Path
 
 import h5py
@@ -165,9 +165,14 @@ def measure(path: Path) -> tuple[float, float, str]:
     return usage.ru_maxrss * 1024.0, wall, verdict.strip()
 
 
+def resident_bytes() -> int:
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
 def where_peak(path: Path) -> tuple[float, list[str]]:
-    """The highest allocated total sampled while ``epicycle diagnose`` runs in this process,
-    and epicycle's frames of the main thread's stack then."""
+    """The highest resident set size sampled while ``epicycle diagnose`` runs in this
+    process, and epicycle's frames of the main thread's stack then."""
     from epicycle.cli import app
 
     main_thread = threading.main_thread().ident
@@ -176,12 +181,11 @@ def where_peak(path: Path) -> tuple[float, list[str]]:
 
     def sample() -> None:
         while not done.wait(WHERE_INTERVAL_S):
-            current = tracemalloc.get_traced_memory()[0]
+            current = resident_bytes()
             if current > best[0]:
                 frame = sys._current_frames().get(main_thread)
                 best[:] = [current, traceback.extract_stack(frame) if frame else []]
 
-    tracemalloc.start()
     sampler = threading.Thread(target=sample, daemon=True)
     sampler.start()
     stdout = sys.stdout
@@ -193,13 +197,10 @@ def where_peak(path: Path) -> tuple[float, list[str]]:
         sys.stdout = stdout
         done.set()
         sampler.join()
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
     frames = [f"{Path(f.filename).name}:{f.lineno} {f.name}" for f in best[1]
               if "epicycle" in f.filename]  # fmt: skip
-    print(f"        tracemalloc peak {peak / 2**20:.0f} MB; highest sample "
-          f"{best[0] / 2**20:.0f} MB at")  # fmt: skip
-    return peak, frames
+    print(f"        highest sampled RSS {best[0] / 2**20:.0f} MB at")
+    return best[0], frames
 
 
 def main() -> None:

@@ -6,7 +6,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.integrate import cumulative_trapezoid
+from scipy.interpolate import CubicSpline
 
+import epicycle.signal.tsa as tsa_module
 from epicycle.signal import (
     amplitude_spectrum,
     order_track,
@@ -108,6 +111,63 @@ def test_order_tracking_with_several_pulses_per_revolution():
     tracked = order_track(x, FS, tacho=np.sin(2 * np.pi * 4 * theta), pulses_per_rev=4)
     _, amplitude = tracked.order_spectrum().line(ORDER, 0.1)
     assert amplitude == pytest.approx(1.0, rel=1e-3)
+
+
+# Blocks of 1000 samples make the 10 s ramp (51 200 samples) about fifty blocks: every
+# block edge, and the spline margins at the record's ends, are exercised cheaply.
+SMALL_BLOCK = 1000
+
+
+def noisy_ramp_record() -> tuple[np.ndarray, np.ndarray]:
+    """The ramp's order-21 line in white noise (content up to fs/2, which the spline
+    follows least closely), and the time of each sample."""
+    t = times()
+    x = np.cos(2 * np.pi * ORDER * ramp_revolutions(t))
+    return x + np.random.default_rng(3).standard_normal(t.size), t
+
+
+def test_tacho_pulses_found_block_by_block_are_those_of_the_whole_record(monkeypatch):
+    """Edges and re-arming counted per block, carried across block edges: the same pulses,
+    exactly, as in one block, with noise making re-arming decisions at many edges."""
+    t = times()
+    revolutions = ramp_revolutions(t)
+    tacho = np.sin(2 * np.pi * (revolutions - 0.5))  # an edge half-way through each turn
+    tacho += 0.05 * np.random.default_rng(1).standard_normal(t.size)
+    whole = tacho_pulse_times(tacho, FS)
+    monkeypatch.setattr(tsa_module, "_BLOCK_SAMPLES", SMALL_BLOCK)
+    np.testing.assert_array_equal(tacho_pulse_times(tacho, FS), whole)
+    assert whole.size == round(revolutions[-1])
+
+
+def test_order_tracking_from_pulses_block_by_block_is_the_whole_record_spline(monkeypatch):
+    """Each block's spline built over its span and 32 samples either side gives the spline
+    of the whole record (and of the pulses) to rounding: a sample's weight in a cubic
+    spline falls by 0.27 per knot, to 6e-19 at 32 knots."""
+    x, t = noisy_ramp_record()
+    pulses = ramp_pulse_times(int(ramp_revolutions(t[-1])) + 1)
+    monkeypatch.setattr(tsa_module, "_BLOCK_SAMPLES", SMALL_BLOCK)
+    tracked = order_track(x, FS, pulse_times=pulses)
+    times_s = CubicSpline(np.arange(pulses.size), pulses)(tracked.revolutions)
+    np.testing.assert_allclose(tracked.times_s, times_s, rtol=0, atol=1e-12)
+    whole = CubicSpline(t, x)(times_s)
+    np.testing.assert_allclose(tracked.x, whole, rtol=0, atol=1e-10)
+    assert tracked.x.size > 40 * SMALL_BLOCK
+
+
+def test_order_tracking_from_a_speed_block_by_block_is_the_whole_record_spline(monkeypatch):
+    """The speed integrated per block (its running total carried) and the angle splined per
+    block: the whole-record integral and splines, to rounding. The sums run in another
+    order (times differ by ~1e-13 s), which the noise's slope (up to ~π·fs/s) turns into
+    ~1e-9 of its RMS in the resampled record."""
+    x, t = noisy_ramp_record()
+    speed = START_HZ + RAMP_HZ_PER_S * t
+    monkeypatch.setattr(tsa_module, "_BLOCK_SAMPLES", SMALL_BLOCK)
+    tracked = order_track(x, FS, speed_hz=speed)
+    revolutions = cumulative_trapezoid(speed, t, initial=0.0)
+    times_s = CubicSpline(revolutions, t)(tracked.revolutions)
+    np.testing.assert_allclose(tracked.times_s, times_s, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tracked.x, CubicSpline(t, x)(times_s), rtol=0, atol=1e-8)
+    assert tracked.x.size > 40 * SMALL_BLOCK
 
 
 def test_constant_speed_order_spectrum_matches_the_time_spectrum():

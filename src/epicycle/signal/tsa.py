@@ -11,6 +11,12 @@ The shaft angle comes from tachometer pulse times (a cubic spline of time agains
 revolutions through the pulses, which follows a slowly varying speed smoothly), from a speed
 signal (integrated) or from a constant speed. The signal is then evaluated at the times of
 uniform angle by cubic-spline interpolation.
+
+A long record is resampled block by block: each block's spline is built over its own span
+of the record and ``_SPLINE_MARGIN`` samples either side. An interpolating cubic spline's
+dependence on a sample falls by ``2 − √3 ≈ 0.27`` per knot, so samples that far away weigh
+``0.27**32 ≈ 6e-19`` in it: the blocks give the whole-record spline to rounding, and
+memory beyond the output does not grow with the record.
 """
 
 from __future__ import annotations
@@ -18,10 +24,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import CubicSpline
 
 from epicycle.signal.checks import check_fs
@@ -37,6 +43,10 @@ __all__ = [
 ]
 
 _DEFAULT_HYSTERESIS_FRACTION = 0.1
+#: Samples (of the output, or of the record for the tacho) handled at a time.
+_BLOCK_SAMPLES = 1 << 18
+#: Knots a block's spline reaches past its ends (see the module docstring).
+_SPLINE_MARGIN = 32
 _MIN_TSA_REVOLUTIONS = 2
 _WHOLE_TOLERANCE = 1e-9  # samples per revolution counted as whole despite rounding
 
@@ -114,10 +124,9 @@ def tacho_pulse_times(
     depth = _DEFAULT_HYSTERESIS_FRACTION * (high - low) if hysteresis is None else hysteresis
     if not math.isfinite(depth) or depth < 0:
         raise ValueError(f"hysteresis must be a non-negative number, got {hysteresis!r}")
-    edges = np.flatnonzero((arr[:-1] < level) & (arr[1:] >= level))
-    armed = np.concatenate([[0], np.cumsum(arr < level - depth)])
+    edges, armed = _upward_crossings(arr, level, level - depth)
     keep = np.ones(edges.size, dtype=bool)
-    keep[1:] = armed[edges[1:] + 1] > armed[edges[:-1] + 1]
+    keep[1:] = armed[1:] > armed[:-1]
     edges = edges[keep]
     needed = max(2, ppr + 1)
     if edges.size < needed:
@@ -129,10 +138,29 @@ def tacho_pulse_times(
     return (edges + fraction) / fs
 
 
+def _upward_crossings(
+    arr: NDArray[np.float64], level: float, rearm: float
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The samples ``i`` after which ``arr`` crosses ``level`` upwards (``arr[i] < level <=
+    arr[i + 1]``), and at each the count of samples up to ``i`` below ``rearm``; block by
+    block, so that no whole-record mask or count is held."""
+    edges, armed = [], []
+    below = 0  # samples below ``rearm`` before the block
+    for start in range(0, arr.size - 1, _BLOCK_SAMPLES):
+        block = arr[start : start + _BLOCK_SAMPLES + 1]  # one sample into the next block
+        found = np.flatnonzero((block[:-1] < level) & (block[1:] >= level))
+        count = np.cumsum(block[:-1] < rearm)
+        edges.append(start + found)
+        armed.append(below + count[found])
+        below += int(count[-1])
+    return np.concatenate(edges), np.concatenate(armed)
+
+
 @dataclass(frozen=True)
 class _ShaftAngle:
     """Time as a function of shaft revolutions since the reference (revolution 0)."""
 
+    # of increasing revolutions, a block at a time
     time_at: Callable[[NDArray[np.float64]], NDArray[np.float64]]
     revolutions: float  # revolutions from the reference to the end of the usable record
     min_speed_hz: float
@@ -180,12 +208,42 @@ def _angle_from_speed(speed_hz: ArrayLike, n_samples: int, fs: float) -> _ShaftA
             f"speed_hz must be a number or one value per sample ({n_samples}), got shape "
             f"{speed.shape}"
         )
-    revolutions = cumulative_trapezoid(speed, dx=1.0 / fs, initial=0.0)
+    # the trapezoidal rule block by block: its running total carried from block to block
+    revolutions = np.empty(n_samples)
+    revolutions[0] = 0.0
+    for start in range(0, n_samples - 1, _BLOCK_SAMPLES):
+        block = speed[start : start + _BLOCK_SAMPLES + 1]
+        np.cumsum(
+            (block[1:] + block[:-1]) * (0.5 / fs), out=revolutions[start + 1 : start + block.size]
+        )
+        revolutions[start + 1 : start + block.size] += revolutions[start]
+
+    def time_at(revs: NDArray[np.float64]) -> NDArray[np.float64]:
+        # time against angle through the samples, splined over the block's span only
+        low, high = _span(np.searchsorted(revolutions, revs[[0, -1]]), n_samples)
+        return CubicSpline(revolutions[low:high], np.arange(low, high) / fs)(revs)
+
     return _ShaftAngle(
-        time_at=CubicSpline(revolutions, np.arange(n_samples) / fs),
+        time_at=time_at,
         revolutions=float(revolutions[-1]),
         min_speed_hz=float(speed.min()),
     )
+
+
+def _span(ends: NDArray[np.int64], n_knots: int) -> tuple[int, int]:
+    """The knots a block's spline is built on: from the knot below the block's first point to
+    the one above its last, ``_SPLINE_MARGIN`` more either side, within ``0…n_knots``."""
+    return max(0, int(ends[0]) - 1 - _SPLINE_MARGIN), min(
+        n_knots, int(ends[1]) + 1 + _SPLINE_MARGIN
+    )
+
+
+def _spline_at(y: NDArray[np.float64], position: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``y`` (one value per whole sample position) at the increasing fractional sample
+    ``position``s of one block, by the cubic spline through ``y`` (not-a-knot ends), built
+    over the block's span only (see the module docstring)."""
+    low, high = _span(np.floor(position[[0, -1]]).astype(np.int64), y.size)
+    return CubicSpline(np.arange(low, high, dtype=float), y[low:high])(position)
 
 
 def _shaft_angle(
@@ -267,15 +325,26 @@ class OrderTracked:
     samples_per_rev : int
         Angular sampling rate.
     revolutions : ndarray
-        Shaft angle of each sample in revolutions from the reference, ``j / samples_per_rev``.
+        Shaft angle of each sample in revolutions from the reference, ``j / samples_per_rev``
+        (made when asked for).
     times_s : ndarray
-        Time of each sample (s) from the record's first sample.
+        Time of each sample (s) from the record's first sample (made when asked for).
     """
 
     x: NDArray[np.float64] = field(repr=False)
     samples_per_rev: int
-    revolutions: NDArray[np.float64] = field(repr=False)
-    times_s: NDArray[np.float64] = field(repr=False)
+    _angle: _ShaftAngle = field(repr=False)
+
+    @property
+    def revolutions(self) -> NDArray[np.float64]:
+        return np.arange(self.x.size) / self.samples_per_rev
+
+    @cached_property
+    def times_s(self) -> NDArray[np.float64]:
+        times = np.empty(self.x.size)
+        for start, revolutions in _angle_blocks(self.x.size, self.samples_per_rev):
+            times[start : start + revolutions.size] = self._angle.time_at(revolutions)
+        return times
 
     @property
     def n_revolutions(self) -> int:
@@ -357,12 +426,22 @@ def order_track(
             f"the record covers {angle.revolutions:.3g} revolutions; order tracking needs at "
             "least one whole revolution"
         )
-    revolutions = np.arange(n_revolutions * spr) / spr
-    times = angle.time_at(revolutions)
-    if np.any(np.diff(times) <= 0):
-        raise ValueError("the shaft angle does not increase steadily: check the pulse times")
-    resampled = CubicSpline(np.arange(arr.size) / fs, arr)(times)
-    return OrderTracked(x=resampled, samples_per_rev=spr, revolutions=revolutions, times_s=times)
+    resampled = np.empty(n_revolutions * spr)
+    previous = -np.inf  # the time of the previous block's last sample
+    for start, revolutions in _angle_blocks(resampled.size, spr):
+        times = angle.time_at(revolutions)
+        if times[0] <= previous or np.any(np.diff(times) <= 0):
+            raise ValueError("the shaft angle does not increase steadily: check the pulse times")
+        previous = times[-1]
+        resampled[start : start + times.size] = _spline_at(arr, times * fs)
+    return OrderTracked(x=resampled, samples_per_rev=spr, _angle=angle)
+
+
+def _angle_blocks(n_samples: int, samples_per_rev: int):
+    """The first index and the angles (revolutions) of each block of ``n_samples`` uniform
+    angle samples."""
+    for start in range(0, n_samples, _BLOCK_SAMPLES):
+        yield start, np.arange(start, min(n_samples, start + _BLOCK_SAMPLES)) / samples_per_rev
 
 
 @dataclass(frozen=True)
