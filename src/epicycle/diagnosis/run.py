@@ -6,6 +6,7 @@ import itertools
 import math
 
 import numpy as np
+import scipy.fft
 from numpy.typing import ArrayLike
 
 from epicycle.diagnosis.candidates import (
@@ -47,6 +48,7 @@ TRACKED_MESH_HARMONICS = 4
 TRACKED_SIDEBANDS = 2
 SMEAR_SPEED_RANGE = SPEED_TOLERANCE
 SMEAR_LINE_GAIN = 1.5
+SPEED_BLOCK_SAMPLES = 1 << 18
 
 
 class DiagnosisError(EpicycleError, ValueError):
@@ -151,7 +153,16 @@ def _order_tracked(x, fs, tacho, pulses_per_rev, gearset, label):
         supports=None,
         score=1.0,
     )
-    return _without_mean(tracked.x, in_place=True), fs_eq, tracked_set, note
+    return _without_mean(_transform_friendly(tracked.x), in_place=True), fs_eq, tracked_set, note
+
+
+def _transform_friendly(x: np.ndarray) -> np.ndarray:
+    """An order-tracked record cut to the longest even length without a prime factor above
+    5 (a view; under 0.1 % of a long record is left out). Its length is whole revolutions
+    of a number of samples per revolution that is often prime, and a transform of a length
+    with a large prime factor goes by Bluestein's algorithm: for 3 million samples 446 MB
+    of scratch and 6 s instead of 71 MB and 0.6 s."""
+    return x[: 2 * scipy.fft.prev_fast_len(x.size // 2, real=True)]
 
 
 def _mesh_line_orders(gearset, fs: float) -> tuple[float, list[float]]:
@@ -214,7 +225,8 @@ def _speed_tracked(x, fs, gearset, label):
 
     try:
         track = track_speed(x, fs, speed_hz=input_hz, orders=orders)
-        tracked = order_track(x, fs, speed_hz=track.speed_at(np.arange(x.size) / fs))
+        tracked = order_track(x, fs, speed_hz=_speed_of_each_sample(track, x.size, fs))
+        tracked_x = _transform_friendly(tracked.x)
     except ValueError as exc:
         return untracked(f"it could not be tracked ({exc})")
     mean_hz = track.mean_speed_hz
@@ -230,7 +242,7 @@ def _speed_tracked(x, fs, gearset, label):
     # the band of the mesh lines, in the record's frequencies and in the tracked record's
     band = (0.9 * min(orders) * input_hz, 1.1 * max(orders) * input_hz)
     before = _concentration(x, fs, band)
-    after = _concentration(tracked.x, fs_eq, tuple(f * mean_hz / input_hz for f in band))
+    after = _concentration(tracked_x, fs_eq, tuple(f * mean_hz / input_hz for f in band))
     gain = after / before if before > 0 else 0.0
     if gain < SMEAR_LINE_GAIN:
         return untracked(
@@ -256,7 +268,17 @@ def _speed_tracked(x, fs, gearset, label):
         supports=None,
         score=1.0,
     )
-    return tracked.x - tracked.x.mean(), fs_eq, tracked_set, note
+    return _without_mean(tracked_x, in_place=True), fs_eq, tracked_set, note
+
+
+def _speed_of_each_sample(track, n_samples: int, fs: float) -> np.ndarray:
+    """The tracked speed at each of the record's samples, made block by block: no
+    whole-record times or interpolation indices beside it."""
+    speed = np.empty(n_samples)
+    for start in range(0, n_samples, SPEED_BLOCK_SAMPLES):
+        stop = min(n_samples, start + SPEED_BLOCK_SAMPLES)
+        speed[start:stop] = track.speed_at(np.arange(start, stop) / fs)
+    return speed
 
 
 def _separation(tacho) -> str:
