@@ -55,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
 from epicycle.signal.checks import check_samples
+from epicycle.signal.tsa import _spline_at
 
 __all__ = ["SpeedTrack", "SpeedVariation", "frame_speeds", "speed_variation", "track_speed"]
 
@@ -83,7 +84,6 @@ _SEEN_SCORE = 7.0
 _NOISE_OVER_MEDIAN = 1.0 / math.log(2.0)
 #: Samples resampled per block (the spline of the record is built block by block).
 _RESAMPLE_BLOCK = 1 << 18
-_RESAMPLE_MARGIN = 16
 #: The demodulation's pieces (s) and what each reaches past its ends (s).
 _PIECE_S = 30.0
 _PIECE_MARGIN_S = 4.0
@@ -432,10 +432,7 @@ def _resample(y, revolutions, samples_per_rev):
         low = np.clip(np.searchsorted(revolutions, angle, side="right") - 1, 0,
                       revolutions.size - 2)  # fmt: skip
         position = low + (angle - revolutions[low]) / (revolutions[low + 1] - revolutions[low])
-        start = max(0, int(position[0]) - _RESAMPLE_MARGIN)
-        stop = min(y.size, int(position[-1]) + _RESAMPLE_MARGIN + 2)
-        spline = CubicSpline(np.arange(start, stop, dtype=float), y[start:stop])
-        out[b : b + angle.size] = spline(position)
+        out[b : b + angle.size] = _spline_at(y, position)
     return out
 
 

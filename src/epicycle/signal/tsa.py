@@ -238,7 +238,7 @@ def _span(ends: NDArray[np.int64], n_knots: int) -> tuple[int, int]:
     )
 
 
-def _spline_at(y: NDArray[np.float64], position: NDArray[np.float64]) -> NDArray[np.float64]:
+def _spline_at(y: NDArray[np.floating], position: NDArray[np.float64]) -> NDArray[np.float64]:
     """``y`` (one value per whole sample position) at the increasing fractional sample
     ``position``s of one block, by the cubic spline through ``y`` (not-a-knot ends), built
     over the block's span only (see the module docstring)."""
