@@ -22,7 +22,7 @@ memory beyond the output does not grow with the record.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -437,7 +437,9 @@ def order_track(
     return OrderTracked(x=resampled, samples_per_rev=spr, _angle=angle)
 
 
-def _angle_blocks(n_samples: int, samples_per_rev: int):
+def _angle_blocks(
+    n_samples: int, samples_per_rev: int
+) -> Iterator[tuple[int, NDArray[np.float64]]]:
     """The first index and the angles (revolutions) of each block of ``n_samples`` uniform
     angle samples."""
     for start in range(0, n_samples, _BLOCK_SAMPLES):
