@@ -22,13 +22,17 @@ angle:
 - ``--wander``: the records' time warped so that the input speed wanders by
   ±``WANDER_FRACTION`` at ``WANDER_HZ`` about the recorded speed (the repeated record read
   at the warped sample positions, linearly interpolated), which the tacho-less speed
-  tracker (``signal/speed.py``) follows and the record is resampled at its angle.
+  tracker (``signal/speed.py``) follows and the record is resampled at its angle. Its base
+  record is simulated at ``WANDER_SNR_DB`` (at 0 dB no frame's mesh lines stand out of the
+  noise, the speed is not seen to move and nothing is tracked).
 
 With ``--where`` each record is diagnosed once more inside this process, a thread sampling
 the resident set size (``/proc/self/statm``: it counts what compiled code allocates, which
 :mod:`tracemalloc` does not see) and the main thread's stack (``sys._current_frames``) every
 few milliseconds; the stack at the highest sample is printed (epicycle's frames only): where
-the peak is.
+the peak is. That run is a child process of its own (``--where-child``): a child's
+``ru_maxrss`` starts from its parent's peak (Linux carries it over ``fork`` and ``exec``), so
+the records measured after an in-process run would report its peak instead of theirs.
 
     python benchmarks/bench_memory_diagnose.py [--csv] [--tacho] [--wander] [--where]
         [DURATION_S ...]   (default: 10 60 600 3600)
@@ -63,16 +67,18 @@ NOISE_FRACTION = 0.1
 TACHO = "tacho"
 WANDER_FRACTION = 0.01
 WANDER_HZ = 0.05
+WANDER_SNR_DB = 20.0  # at 0 dB the mesh lines of too few frames stand out for the tracker
 WHERE_INTERVAL_S = 0.002
 
 
-def base_record() -> Path:
-    """The simulated 20 s record every length is made of."""
-    path = CACHE / "li2017_p2r_20s.h5"
+def base_record(snr_db: float = 0.0) -> Path:
+    """The simulated 20 s record every length is made of (at ``snr_db``)."""
+    path = CACHE / ("li2017_p2r_20s.h5" if snr_db == 0 else f"li2017_p2r_20s_{snr_db:g}dB.h5")
     if not path.exists():
         CACHE.mkdir(exist_ok=True)
-        command = [sys.executable, "-m", "epicycle", "simulate", "--fault", FAULT, "--snr", "0",
-                   "--duration", f"{BASE_S:g}", "--no-states", "-o", str(path)]  # fmt: skip
+        command = [sys.executable, "-m", "epicycle", "simulate", "--fault", FAULT,
+                   "--snr", f"{snr_db:g}", "--duration", f"{BASE_S:g}", "--no-states",
+                   "-o", str(path)]  # fmt: skip
         subprocess.run(command, check=True, capture_output=True)
     return path
 
@@ -92,7 +98,7 @@ def record_of(duration_s: float, kind: str = "") -> Path:
     path = CACHE / f"li2017_p2r_{duration_s:g}s_noise{kind and '_' + kind}.h5"
     if path.exists():
         return path
-    with h5py.File(base_record(), "r") as base:
+    with h5py.File(base_record(WANDER_SNR_DB if kind == "wander" else 0.0), "r") as base:
         x = base["channels"][CHANNEL][()]
         attrs = dict(base.attrs)
     revolution_hz = float(attrs["input_speed_rpm"]) / 60.0
@@ -205,6 +211,10 @@ def where_peak(path: Path) -> tuple[float, list[str]]:
 
 def main() -> None:
     args = sys.argv[1:]
+    if args[:1] == ["--where-child"]:
+        _, frames = where_peak(Path(args[1]))
+        print("\n".join(f"          {f}" for f in frames), flush=True)
+        return
     flags = {"--csv", "--tacho", "--wander", "--where"}
     with_csv = "--csv" in args
     kinds = [k for k in ("tacho", "wander") if f"--{k}" in args] or [""]
@@ -223,8 +233,8 @@ def main() -> None:
             print(f"{label:>11s} {duration:7g}s {n:10d} {rss / 2**20:8.0f} MB {rss / n:8.1f} B "
                   f"{wall:6.1f}s  {verdict}")  # fmt: skip
             if "--where" in args:
-                _, frames = where_peak(path)
-                print("\n".join(f"          {f}" for f in frames))
+                sys.stdout.flush()
+                subprocess.run([sys.executable, __file__, "--where-child", str(path)], check=True)
 
 
 if __name__ == "__main__":
