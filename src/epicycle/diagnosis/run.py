@@ -189,10 +189,17 @@ def _concentration(x: np.ndarray, fs: float, band_hz: tuple[float, float]) -> fl
     """How much the power of ``x`` within ``band_hz`` gathers into few bins: Σp² / (Σp)² of
     its Hann-windowed power spectrum there, times the bin count (1 for flat noise, the bin
     count for one line). Smeared lines spread their power; sharp ones gather it."""
-    power = np.abs(np.fft.rfft(x * np.hanning(x.size))) ** 2
     step = fs / x.size
     low, high = (round(f / step) for f in band_hz)
-    part = power[low : high + 1]
+    # the Hann window made in place and the band's bins kept alone: two record-length
+    # arrays at a time, not five
+    windowed = np.arange(x.size, dtype=float)
+    windowed *= 2.0 * np.pi / (x.size - 1)
+    np.cos(windowed, out=windowed)
+    windowed *= -0.5
+    windowed += 0.5
+    windowed *= x
+    part = np.abs(np.fft.rfft(windowed)[low : high + 1]) ** 2
     return float(part.size * np.sum(part**2) / np.sum(part) ** 2) if part.sum() > 0 else 0.0
 
 
@@ -226,7 +233,8 @@ def _speed_tracked(x, fs, gearset, label):
     try:
         track = track_speed(x, fs, speed_hz=input_hz, orders=orders)
         tracked = order_track(x, fs, speed_hz=_speed_of_each_sample(track, x.size, fs))
-        tracked_x = _transform_friendly(tracked.x)
+        tracked_x, samples_per_rev = _transform_friendly(tracked.x), tracked.samples_per_rev
+        del tracked  # its angle holds a float64 value per sample of the record
     except ValueError as exc:
         return untracked(f"it could not be tracked ({exc})")
     mean_hz = track.mean_speed_hz
@@ -238,7 +246,7 @@ def _speed_tracked(x, fs, gearset, label):
             f"stated ({60.0 * input_hz:.1f} r/min) by more than "
             f"{100 * SPEED_TOLERANCE:.1f} %: the track is not trusted"
         )
-    fs_eq = tracked.samples_per_rev * mean_hz
+    fs_eq = samples_per_rev * mean_hz
     # the band of the mesh lines, in the record's frequencies and in the tracked record's
     band = (0.9 * min(orders) * input_hz, 1.1 * max(orders) * input_hz)
     before = _concentration(x, fs, band)
@@ -262,7 +270,7 @@ def _speed_tracked(x, fs, gearset, label):
         "order tracking",
         f"{moved}: speed tracked {lines}, mean {60.0 * mean_hz:.1f} r/min, "
         f"varying by {100 * track.variation:.2f} % peak to peak; resampled at "
-        f"{tracked.samples_per_rev} samples per input revolution, the spectrum's power "
+        f"{samples_per_rev} samples per input revolution, the spectrum's power "
         f"gathered {gain:.1f}× more into its lines; analysed as a constant-speed record at "
         f"{fs_eq:.1f} Hz",
         supports=None,
