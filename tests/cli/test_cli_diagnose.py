@@ -39,15 +39,16 @@ def test_diagnose_against_a_baseline_with_a_report(saved, tmp_path):
 
 
 @pytest.mark.parametrize(
-    ("extra", "says"),
+    ("record", "extra", "says"),
     [
-        (["--speed", "0"], "--speed must be a non-zero"),
-        (["--channel", "acc:nothing"], "acc:nothing"),
-        (["--speed", "100"], "needs at least 21 s"),
+        ("p1", ["--speed", "0"], "--speed must be a non-zero"),
+        ("p1", ["--channel", "acc:nothing"], "acc:nothing"),
+        # the CSV does not state its speed (the HDF5 file would refuse 100 for its 700)
+        ("p1.csv", ["--preset", "li2017", "--speed", "100"], "needs at least 21 s"),
     ],
 )
-def test_diagnose_refuses_what_it_cannot_do(saved, extra, says):
-    result = runner.invoke(app, ["diagnose", str(saved["p1"]), *extra])
+def test_diagnose_refuses_what_it_cannot_do(saved, record, extra, says):
+    result = runner.invoke(app, ["diagnose", str(saved[record]), *extra])
     assert result.exit_code == 2
     assert says in result.output.replace("\n", " ")
 
@@ -116,6 +117,25 @@ def test_diagnose_order_tracks_with_a_tacho_column(li2017, tmp_path):
     data = json.loads(tracked.stdout)
     assert (data["stage"], data["member"]) == ("2", "p2r")
     assert data["findings"][0]["step"] == "order tracking"
+
+
+def test_a_tacho_far_from_the_speed_given_is_refused_naming_both_and_the_pulse_count(tmp_path):
+    # a once-per-revolution tacho at 700 r/min read as two pulses a revolution gives 350
+    # r/min: diagnosed at that, every fault frequency would be halved
+    t = np.arange(4 * 5120) / 5120
+    table = np.column_stack([t, np.random.default_rng(3).normal(size=t.size),
+                             np.mod(t * 700 / 60, 1) < 0.5])  # fmt: skip
+    path = tmp_path / "run.csv"
+    np.savetxt(path, table, delimiter=",", header="time_s,acc,tacho", comments="")
+    args = ["diagnose", str(path), "--preset", "li2017", "--speed", "700", "--channel", "acc",
+            "--tacho", "tacho", "--pulses-per-rev", "2"]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    message = " ".join(result.output.split())
+    assert "tacho channel 'tacho' at 2 pulse(s) per revolution gives a mean speed of 350" in (
+        message
+    )
+    assert "the speed is 700 r/min (--speed); check --pulses-per-rev" in message
 
 
 def test_demo_refuses_a_record_too_short_before_simulating(tmp_path):
