@@ -99,10 +99,10 @@ def motor_spalled(motor_rig):
             "rot_acc:r",
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="a regression of the clear-band choice (negentropy bands above the "
-                "lowest mesh frequency): only 3 wide bands are tried on this channel and the "
-                "comb, 58.6 % of the line power, has 2 of 5 harmonics over 3.66x (healthy "
-                "in 3 of 3 noise seeds; named right before the change)",
+                reason="lost to the resolution-aware healthy-line rule (BPFO's 3rd and 5th "
+                "harmonics now usable, under the threshold), not to the negentropy bands: "
+                "the kurtogram's cap (mb's BPFI) leaves only 3 wide bands, the comb has 2 of "
+                "5 harmonics over 3.66x with 58.6 % of the line power (docs/drivetrain.md)",
             ),
         ),
         "housing_acc",
