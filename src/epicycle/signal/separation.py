@@ -25,8 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.fft import next_fast_len
 from scipy.linalg import solve_toeplitz
-from scipy.signal import correlate, oaconvolve, resample
+from scipy.signal import CZT, correlate, oaconvolve
 
 from epicycle.signal.checks import check_band, check_fs, check_signal, optional_fs
 
@@ -35,6 +36,10 @@ __all__ = ["cepstral_prewhitening", "linear_prediction_residual", "synchronous_r
 # The fewest whole periods a synchronous average is taken over: fewer leave too much noise
 # in the average for its subtraction to help.
 MIN_SYNCHRONOUS_PERIODS = 4
+
+# The shortest transform the synchronous residual works in: its blocks' chirp transforms
+# are of this length or a few times the harmonics of a period, whichever is longer.
+_SYNCHRONOUS_FFT_SIZE = 1 << 18
 
 # Bins whose magnitude is below this fraction of the largest are set to zero rather than
 # divided by (numerical zeros, e.g. of a band-limited or zero-padded record).
@@ -282,7 +287,7 @@ def synchronous_residual(x: ArrayLike, fs: float, *, periods_s: tuple[float, ...
         raise ValueError(f"x must be a 1-D record, got an array of shape {arr.shape}")
     fs_ = check_fs(fs)
     duration = arr.size / fs_
-    out = arr - arr.mean()
+    samples_per_period = []
     for period in periods_s:
         p = float(period)
         if not (np.isfinite(p) and 0.0 < p <= duration / MIN_SYNCHRONOUS_PERIODS):
@@ -290,11 +295,44 @@ def synchronous_residual(x: ArrayLike, fs: float, *, periods_s: tuple[float, ...
                 f"periods_s must be positive and at most a {MIN_SYNCHRONOUS_PERIODS}th of the "
                 f"record ({duration / MIN_SYNCHRONOUS_PERIODS:g} s), got {period!r}"
             )
-        per_period = int(np.ceil(p * fs_))
-        resampled_size = round(arr.size * per_period / (p * fs_))
-        y = resample(out, resampled_size)
-        whole = (y.size // per_period) * per_period
-        average = y[:whole].reshape(-1, per_period).mean(axis=0)
-        y -= np.resize(average, y.size)
-        out = resample(y, arr.size)
+        samples_per_period.append(p * fs_)
+    out = arr - arr.mean()
+    for per_period in samples_per_period:
+        _subtract_synchronous_average(out, per_period)
     return out
+
+
+def _subtract_synchronous_average(out: NDArray, per_period: float) -> None:
+    """Subtract from ``out``, in place, its average over its whole periods of ``per_period``
+    samples (any real number), as the Fourier series at the period's harmonics below fs/2.
+
+    The series' coefficients are the record's transform at k / per_period cycles a sample
+    over the first M whole periods, c_k = (1/W) Σ_{n<W} x[n] exp(-2πi k n / per_period),
+    W = round(M · per_period); the average at the record's own samples is
+    c_0 + 2 Re Σ_k c_k exp(2πi k n / per_period). Both sums run block by block as chirp
+    z-transforms (Bluestein's algorithm at a fast length of the block's own choosing), so
+    the work is the record's length times a logarithm, and the scratch a few blocks."""
+    n = out.size
+    averaged = round((n // per_period) * per_period)
+    harmonics = int(np.ceil(per_period / 2.0))  # k / per_period < 1/2: below fs/2
+    fft_size = next_fast_len(max(_SYNCHRONOUS_FFT_SIZE, 3 * harmonics))
+    block = fft_size - harmonics + 1
+    orders = np.arange(harmonics)
+    turn = np.exp(-2j * np.pi / per_period)
+
+    def phase_at(start: int) -> NDArray:
+        # exp(-2πi k start / per_period), its turns reduced before they multiply k
+        return np.exp(-2j * np.pi * orders * ((start / per_period) % 1.0))
+
+    analysis = CZT(block, harmonics, w=turn)
+    coefficients = np.zeros(harmonics, dtype=complex)
+    for start in range(0, averaged, block):
+        segment = out[start : min(start + block, averaged)]
+        if segment.size < block:
+            segment = np.pad(segment, (0, block - segment.size))
+        coefficients += analysis(segment) * phase_at(start)
+    coefficients *= np.where(orders == 0, 1.0, 2.0) / averaged
+    synthesis = CZT(harmonics, block, w=np.conj(turn))
+    for start in range(0, n, block):
+        stop = min(start + block, n)
+        out[start:stop] -= synthesis(coefficients * np.conj(phase_at(start)))[: stop - start].real
