@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.signal import butter, resample, sosfiltfilt
 from scipy.stats import kurtosis
 
 from epicycle.signal import (
@@ -180,6 +181,39 @@ def test_the_synchronous_residual_removes_what_repeats_at_each_period_and_keeps_
     assert np.mean((e - kept) ** 2) < 1e-3 * np.mean(periodic**2)
     # what does not repeat stays (the impulses lose only their own average over the periods)
     assert np.mean((kept - x) ** 2) < 0.05 * np.mean(x**2)
+
+
+def resampled_synchronous_residual(x: np.ndarray, fs: float, periods_s: tuple[float, ...]):
+    """The synchronous residual by its definition through resampling: for each period P the
+    record resampled (band-limited, by FFT) to S = ceil(P·fs) samples a period, its whole
+    periods averaged, the average repeated and subtracted, and the result resampled back."""
+    out = x - x.mean()
+    for period in periods_s:
+        per_period = int(np.ceil(period * fs))
+        y = resample(out, round(x.size * per_period / (period * fs)))
+        whole = (y.size // per_period) * per_period
+        y -= np.resize(y[:whole].reshape(-1, per_period).mean(axis=0), y.size)
+        out = resample(y, x.size)
+    return out
+
+
+@pytest.mark.parametrize("top", [0.3, 0.45])
+def test_the_synchronous_residual_is_the_residual_of_the_resampled_records_average(top):
+    # on a band-limited record (periodic parts and noise below top·fs), where resampling is
+    # exact, the block-wise Fourier series and the whole-record resampling agree to 1e-7 of
+    # the periodic part at every sample, the ends too (2e-9 measured)
+    rng = np.random.default_rng(5)
+    t = np.arange(30_000) / FS
+    periodic = sum(
+        np.cos(2 * np.pi * k * t / period + k) / k
+        for period in (0.0317, 0.0453)
+        for k in range(1, int(top * FS * period))
+    )
+    noise = sosfiltfilt(butter(8, 2 * top, output="sos"), rng.standard_normal(t.size))
+    x = periodic + 0.3 * noise
+    e = synchronous_residual(x, FS, periods_s=(0.0317, 0.0453))
+    reference = resampled_synchronous_residual(x, FS, (0.0317, 0.0453))
+    assert np.max(np.abs(e - reference)) < 1e-7 * np.sqrt(np.mean(periodic**2))
 
 
 def test_a_period_the_record_cannot_average_is_refused():

@@ -39,7 +39,7 @@ MIN_SYNCHRONOUS_PERIODS = 4
 
 # The shortest transform the synchronous residual works in: its blocks' chirp transforms
 # are of this length or a few times the harmonics of a period, whichever is longer.
-_SYNCHRONOUS_FFT_SIZE = 1 << 18
+_SYNCHRONOUS_FFT_SIZE = 1 << 15
 
 # Bins whose magnitude is below this fraction of the largest are set to zero rather than
 # divided by (numerical zeros, e.g. of a band-limited or zero-padded record).
@@ -233,13 +233,18 @@ def _fir_filtered(centred: NDArray, taps: NDArray) -> NDArray:
 def synchronous_residual(x: ArrayLike, fs: float, *, periods_s: tuple[float, ...]) -> NDArray:
     """The record less its synchronous average at each of ``periods_s`` in turn.
 
-    For each period P the record is resampled (band-limited, by FFT) to a whole number of
-    samples per period, S = ceil(P·fs); its whole periods are averaged; the average, repeated,
-    is subtracted; and the result is resampled back to ``fs``. What repeats exactly with
-    period P (a stage's mesh vibration with its planet-pass modulation, on an order-tracked
-    record) goes; what does not (impulses at another period, noise) stays, less 1/M of its
-    power for M periods averaged. With several periods, one sweep leaves what each average
-    took of the other periods' signals (about −30 dB for two periods over 3 s).
+    For each period P the average over the record's M whole periods is taken as the
+    band-limited periodic signal it is, the Fourier series at P's harmonics k/P below fs/2
+    (its coefficients the record's transform at those frequencies over the M periods), and
+    subtracted at the record's own sample times: P·fs need not be a whole number of samples.
+    It is what resampling the record (band-limited) to a whole number of samples per
+    period, averaging, subtracting and resampling back gives, without a resampled copy: the
+    transforms run block by block (chirp z-transforms), so the scratch is a few blocks
+    however long the record. What repeats exactly with period P (a stage's mesh vibration
+    with its planet-pass modulation, on an order-tracked record) goes; what does not
+    (impulses at another period, noise) stays, less 1/M of its power for M periods
+    averaged. With several periods, one sweep leaves what each average took of the other
+    periods' signals (about −30 dB for two periods over 3 s).
 
     Parameters
     ----------
