@@ -17,25 +17,56 @@ from epicycle.diagnosis.features import (
     _comb,
     _kurtogram_bands,
     comb_significance,
+    false_comb_chance,
 )
-from epicycle.signal import fast_kurtogram
+from epicycle.signal import band_squared_envelope_spectrum, fast_kurtogram, find_peaks_at
 
 
-def _false_comb_chance(c: float) -> float:
-    """Monte Carlo: a comb of 5 harmonics, each the largest of 3 exponential bins over
-    their median (ln 2), detected with 3 or more above c."""
+def _false_comb_chance(c: float, draws: int = 200_000) -> float:
+    """Monte Carlo: a comb of 5 harmonics, each the largest of 3 independent Rayleigh bins
+    (the magnitude of a complex Gaussian) over their median (√ln 2), detected with 3 or
+    more above c."""
     rng = np.random.default_rng(0)
-    bins = rng.exponential(size=(100_000, COMB_HARMONICS, SEARCH_BINS)) / math.log(2.0)
+    bins = np.sqrt(rng.exponential(size=(draws, COMB_HARMONICS, SEARCH_BINS)) / math.log(2.0))
     present = bins.max(axis=2) > c
     return float(np.mean(present.sum(axis=1) >= 3))
 
 
+@pytest.mark.parametrize("c", [1.6, 2.0, 2.4])
+def test_the_chance_of_a_false_comb_is_the_binomial_tail_of_its_harmonics(c):
+    # at thresholds low enough for a Monte Carlo to see (3x gives 2 in a million)
+    expected = false_comb_chance(c)
+    sd = math.sqrt(expected * (1.0 - expected) / 200_000)
+    assert abs(_false_comb_chance(c) - expected) < 4.0 * sd
+
+
 @pytest.mark.parametrize("bands", [2, 4, 8])
 def test_the_corrected_threshold_keeps_the_chance_of_a_false_comb_over_all_bands(bands):
-    one = _false_comb_chance(PEAK_SIGNIFICANCE)
-    each = _false_comb_chance(comb_significance(bands))
     # Šidák: the chance of a false comb in any of the bands is one band's at 3×
-    assert 1.0 - (1.0 - each) ** bands == pytest.approx(one, rel=0.1)
+    each = false_comb_chance(comb_significance(bands))
+    assert 1.0 - (1.0 - each) ** bands == pytest.approx(false_comb_chance(PEAK_SIGNIFICANCE))
+    assert PEAK_SIGNIFICANCE < comb_significance(bands) < comb_significance(2 * bands)
+
+
+def test_combs_of_noise_in_the_envelope_spectrum_are_no_likelier_than_the_model_says():
+    # the model takes a harmonic's 3 search bins as independent; the window correlates them
+    # and a peak must be a local maximum, so the real chance is lower (about half), never
+    # higher. At 2x (the model's 4 %, measurable) on envelope spectra of Gaussian noise:
+    fs, n = 10_240.0, 2**15
+    resolution = fs / n
+    rng = np.random.default_rng(4)
+    detected = tried = 0
+    for _ in range(12):
+        x = rng.standard_normal(n)
+        f, ses = band_squared_envelope_spectrum(np.fft.rfft(x), n, fs, (2000.0, 4000.0), 400.0)
+        for fault_hz in np.arange(11.3, 75.0, 3.1):  # combs on different bins
+            check = find_peaks_at(f, ses, fault_hz * np.arange(1, COMB_HARMONICS + 1),
+                                  tolerance_hz=1.5 * resolution, significance=2.0)  # fmt: skip
+            detected += int(check.present.sum() >= 3)
+            tried += 1
+    model = false_comb_chance(2.0)
+    assert detected / tried < model + 3.0 * math.sqrt(model * (1.0 - model) / tried)
+    assert detected > 0  # the check sees noise combs at all
 
 
 def test_the_bands_tried_are_the_kurtograms_best_and_distinct():

@@ -10,6 +10,7 @@ from epicycle.signal import (
     envelope,
     fast_kurtogram,
     find_peaks_at,
+    noise_exceedance,
     squared_envelope_spectrum,
 )
 
@@ -222,3 +223,31 @@ def test_a_long_bands_envelope_spectrum_is_the_short_ones(monkeypatch):
     assert not np.array_equal(long, short)  # the other path was taken
     np.testing.assert_array_equal(f_long, f)
     np.testing.assert_allclose(long, short, rtol=0, atol=1e-12 * short.max())
+
+
+@pytest.fixture(scope="module")
+def noise_bins_over_median():
+    """Bins of the envelope spectra of 24 records of Gaussian noise, each over its
+    record's median: every third bin (the Hann window leaves those uncorrelated), far below
+    the 3 kHz band, where the spectrum of the squared envelope is flat."""
+    fs, n = 10_240.0, 2**16
+    rng = np.random.default_rng(3)
+    over = []
+    for _ in range(24):
+        x = rng.standard_normal(n)
+        f, ses = band_squared_envelope_spectrum(np.fft.rfft(x), n, fs, (1000.0, 4000.0), 160.0)
+        bins = ses[(f >= 10.0) & (f <= 160.0)][::3]
+        over.append(bins / np.median(bins))
+    return np.concatenate(over)
+
+
+@pytest.mark.parametrize("ratio", [1.5, 2.0, 2.5])
+def test_a_noise_bin_of_the_envelope_spectrum_passes_c_medians_as_a_rayleigh_bin(
+    noise_bins_over_median, ratio
+):
+    # the envelope spectra are magnitudes: a noise bin passes c x the median with 2^(-c^2),
+    # not the 2^(-c) of a bin's power (0.35, 0.25, 0.18 here against 0.21, 0.063, 0.013)
+    p = noise_exceedance(ratio)
+    assert p == pytest.approx(2.0 ** -(ratio**2))
+    binomial_sd = np.sqrt(p * (1.0 - p) / noise_bins_over_median.size)
+    assert abs(np.mean(noise_bins_over_median > ratio) - p) < 4.0 * binomial_sd

@@ -32,6 +32,7 @@ from epicycle.signal.envelope import (
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
+    noise_exceedance,
     spectral_negentropy,
     squared_envelope_spectrum_of,
 )
@@ -46,6 +47,7 @@ __all__ = [
     "HarmonicComb",
     "comb_significance",
     "extract_features",
+    "false_comb_chance",
     "max_kurtogram_level",
     "pair_cancelled",
     "shortest_pair_interval_s",
@@ -56,10 +58,12 @@ COMB_HARMONICS = 5
 # Half-width of the search for a fault harmonic, as a fraction of its frequency: the
 # speed a user states is rarely known better than this.
 SPEED_TOLERANCE = 0.004
+# A fault harmonic's peak over the local median in one band: a bin of the (amplitude)
+# envelope spectrum of noise passes 3x with probability 2^(-9), 1 in 512 (noise_exceedance).
 PEAK_SIGNIFICANCE = 3.0
 # The envelope's spectral lines (the share's denominator) are local maxima above this
-# multiple of the median; the harmonics' own threshold is PEAK_SIGNIFICANCE corrected for
-# the number of bands tried (comb_significance).
+# multiple of the median (noise makes one in ~500 bins such); the harmonics' own threshold
+# is PEAK_SIGNIFICANCE corrected for the number of bands tried (comb_significance).
 LINE_SIGNIFICANCE = 3.0
 # A comb holding this share of the envelope's line power gets the full damage score.
 FULL_SCORE_FRACTION = 0.6
@@ -308,7 +312,7 @@ def widest_useful_level(fs: float, found: dict[str, Candidate]) -> int:
 
 def _line_bins(ses_hz: NDArray, ses: NDArray, low_hz: float, high_hz: float) -> list[int]:
     """Bins of the spectral lines between ``low_hz`` and ``high_hz``: local maxima above
-    ``PEAK_SIGNIFICANCE`` times the median there."""
+    ``LINE_SIGNIFICANCE`` times the median there."""
     lo, hi = np.searchsorted(ses_hz, [low_hz, high_hz])
     band = ses[lo:hi]
     if band.size < 3:
@@ -324,40 +328,50 @@ def _line_power(ses: NDArray, bins: list[int]) -> float:
     return float(np.sum(ses[sorted(covered)])) if covered else 0.0
 
 
+def false_comb_chance(c: float) -> float:
+    """The chance that a comb of noise alone is detected at the peak threshold ``c`` (× the
+    local median), in one band.
+
+    A bin of the (amplitude) squared envelope spectrum of noise exceeds c times the median
+    with probability 2^(−c²) (:func:`~epicycle.signal.envelope.noise_exceedance`); the
+    largest of a harmonic's ``SEARCH_BINS`` bins does with q(c) = 1 − (1 − 2^(−c²))^3, the
+    bins taken as independent (the window correlates neighbours, which only lowers it). A
+    comb of ``COMB_HARMONICS`` harmonics is detected with at least
+    ``DETECTION_HARMONIC_SHARE`` of them present: the binomial tail in q(c).
+
+    >>> f"{false_comb_chance(PEAK_SIGNIFICANCE):.1e}"  # 3 of 5 above 3x: 2 in a million
+    '2.0e-06'
+    """
+    need = max(2, math.ceil(DETECTION_HARMONIC_SHARE * COMB_HARMONICS))
+    q = 1.0 - (1.0 - noise_exceedance(c)) ** SEARCH_BINS
+    return sum(
+        math.comb(COMB_HARMONICS, j) * q**j * (1.0 - q) ** (COMB_HARMONICS - j)
+        for j in range(need, COMB_HARMONICS + 1)
+    )
+
+
 @lru_cache(maxsize=16)
 def comb_significance(bands: int) -> float:
     """The peak threshold (× local median) of a harmonic when combs are tried in ``bands``
     bands, so that a comb's chance of detection in noise stays what it is in one band.
 
-    A bin of the squared envelope spectrum of Gaussian noise is exponentially distributed,
-    so it exceeds c times the median with probability 2^(−c); the largest of a harmonic's
-    ``SEARCH_BINS`` bins does with q(c) = 1 − (1 − 2^(−c))^SEARCH_BINS. A comb of
-    ``COMB_HARMONICS`` harmonics is detected with at least ``DETECTION_HARMONIC_SHARE`` of
-    them present: with probability P(c), a binomial tail in q(c). Trying ``bands`` bands and
-    keeping the best, the threshold c solves P(c) = 1 − (1 − P(PEAK_SIGNIFICANCE))^(1/bands)
-    (Šidák), so that the chance of a detection somewhere stays P(PEAK_SIGNIFICANCE).
+    Trying ``bands`` bands and keeping the best, the threshold c solves
+    1 − (1 − P(c))^bands = P(``PEAK_SIGNIFICANCE``) (Šidák), P the chance of a false comb
+    in one band (:func:`false_comb_chance`), so that the chance of a detection somewhere
+    stays that of one band at ``PEAK_SIGNIFICANCE``.
 
     >>> comb_significance(1) == PEAK_SIGNIFICANCE
     True
     >>> round(comb_significance(4), 2)
-    3.82
+    3.11
     """
-    need = max(2, math.ceil(DETECTION_HARMONIC_SHARE * COMB_HARMONICS))
-
-    def false_detection(c: float) -> float:
-        q = 1.0 - (1.0 - 2.0**-c) ** SEARCH_BINS
-        return sum(
-            math.comb(COMB_HARMONICS, j) * q**j * (1.0 - q) ** (COMB_HARMONICS - j)
-            for j in range(need, COMB_HARMONICS + 1)
-        )
-
     if bands <= 1:
         return PEAK_SIGNIFICANCE
-    target = 1.0 - (1.0 - false_detection(PEAK_SIGNIFICANCE)) ** (1.0 / bands)
+    target = 1.0 - (1.0 - false_comb_chance(PEAK_SIGNIFICANCE)) ** (1.0 / bands)
     low, high = PEAK_SIGNIFICANCE, PEAK_SIGNIFICANCE + 10.0
-    for _ in range(60):  # bisection: false_detection falls as c grows
+    for _ in range(60):  # bisection: false_comb_chance falls as c grows
         mid = 0.5 * (low + high)
-        low, high = (mid, high) if false_detection(mid) > target else (low, mid)
+        low, high = (mid, high) if false_comb_chance(mid) > target else (low, mid)
     return 0.5 * (low + high)
 
 

@@ -33,6 +33,7 @@ squared_envelope_spectrum     -- squared envelope spectrum (SES) of a record
 squared_envelope_spectrum_of  -- SES of an envelope already computed
 band_squared_envelope_spectrum -- SES of one band up to a frequency, from the record's FFT
 find_peaks_at                 -- check for spectral peaks at given frequencies
+noise_exceedance              -- chance a noise bin of an amplitude spectrum exceeds c x median
 spectral_negentropy           -- how much a spectrum's power gathers into lines (infogram)
 PeakCheck                     -- the peaks found (or not) at each target frequency
 
@@ -76,6 +77,7 @@ from epicycle.signal.envelope import (
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
+    noise_exceedance,
     spectral_negentropy,
     squared_envelope_spectrum,
     squared_envelope_spectrum_of,
@@ -143,6 +145,7 @@ __all__ = [
     "impulse_times",
     "kurtogram_band_signal",
     "linear_prediction_residual",
+    "noise_exceedance",
     "order_track",
     "rank_sideband_candidates",
     "sideband_energy",

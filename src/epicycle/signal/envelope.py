@@ -24,6 +24,7 @@ __all__ = [
     "band_squared_envelope_spectrum",
     "envelope",
     "find_peaks_at",
+    "noise_exceedance",
     "spectral_negentropy",
     "squared_envelope_spectrum",
     "squared_envelope_spectrum_of",
@@ -347,6 +348,27 @@ def band_squared_envelope_spectrum(
     return frequencies[:end], ses[:end].copy()
 
 
+def noise_exceedance(ratio: float) -> float:
+    """The chance that one bin of an amplitude spectrum of noise exceeds ``ratio`` times
+    the spectrum's median: ``2**(-ratio²)``.
+
+    The spectra of this module (:func:`squared_envelope_spectrum`,
+    :func:`band_squared_envelope_spectrum`, the spectrum :func:`find_peaks_at` reads) are
+    *magnitudes* |X(f)|. For noise, a bin X(f) of a long record is a sum of many weakly
+    dependent terms, so complex Gaussian (even when the squared envelope itself, as that
+    of Gaussian noise, is far from Gaussian); its magnitude is then Rayleigh distributed,
+    P(|X| > a) = exp(−a²/σ²), whose median is σ √(ln 2). So P(|X| > c·median) = 2^(−c²).
+    (The bin's *power* |X|² is exponential: it exceeds c times its median with
+    probability 2^(−c).)
+
+    >>> noise_exceedance(1.0)
+    0.5
+    >>> round(noise_exceedance(3.0), 5)  # find_peaks_at's default threshold: 1 bin in 512
+    0.00195
+    """
+    return float(2.0 ** -(ratio * ratio))
+
+
 def spectral_negentropy(spectrum: ArrayLike) -> float:
     """How much of a (squared envelope) spectrum's power gathers into few lines: the
     negentropy Σ q ln(q·N) of its normalized power q = |S|² / Σ|S|² over its N bins (the
@@ -435,9 +457,9 @@ def find_peaks_at(
         Half-width of the search range (> 0); should cover at least one bin and the expected
         speed uncertainty times the harmonic order.
     significance : float, default 3.0
-        Threshold on ``peak / floor`` (> 0). For an amplitude spectrum of Gaussian noise (bins
+        Threshold on ``peak / floor`` (> 0). For an amplitude spectrum of noise (bins
         Rayleigh distributed) a single bin exceeds ``k`` times the median with probability
-        ``2**(-k²)``: about 0.2 % for the default ``k = 3``.
+        ``2**(-k²)`` (:func:`noise_exceedance`): about 0.2 % for the default ``k = 3``.
     floor_window_hz : float, optional
         Half-width of the window for the median floor; default ``max(10·tolerance_hz,
         20 bins)``.
