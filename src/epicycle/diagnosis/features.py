@@ -122,7 +122,8 @@ class HarmonicComb:
         Frequency of the largest bin within the search range of each harmonic (the peak
         when it is present).
     present
-        Whether each is a significant peak (local maximum above 3× the local floor).
+        Whether each is a significant peak (a local maximum at least ``significance`` times
+        the local floor).
     ambiguous
         Whether each falls on a line the healthy gear set makes by itself (mesh beats,
         planet pass; see :func:`~epicycle.diagnosis.candidates.healthy_envelope_lines_hz`)
