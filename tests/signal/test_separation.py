@@ -86,16 +86,18 @@ def test_bad_arguments_are_named(kwargs, match):
 
 @pytest.mark.parametrize("block", [1000, 4096, None])
 def test_the_predictor_summed_block_by_block_is_the_one_of_its_definition(monkeypatch, block):
-    """The autocorrelation and the prediction-error filter are taken block by block (direct
-    sums would cost the record's length times the order: minutes at 1 MHz); whatever the
-    blocks, the residual is that of the biased autocorrelation's lags summed directly, the
-    Yule-Walker predictor and the filter applied sample by sample, to rounding."""
+    """Above a small order the autocorrelation and the prediction-error filter are taken
+    block by block by FFT (direct sums would cost the record's length times the order:
+    minutes at 1 MHz); whatever the blocks, the residual is that of the biased
+    autocorrelation's lags summed directly, the Yule-Walker predictor and the filter
+    applied sample by sample, to rounding."""
     import importlib
 
     from scipy.linalg import solve_toeplitz
     from scipy.signal import lfilter
 
     separation = importlib.import_module("epicycle.signal.separation")
+    monkeypatch.setattr(separation, "DIRECT_MAX_ORDER", 0)  # the transforms' path
     if block is not None:  # several blocks of a short record, as a long one has
         monkeypatch.setattr(separation, "_block_samples", lambda order: block)
     x, _ = mesh_and_impulses()

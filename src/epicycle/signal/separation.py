@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.fft import next_fast_len
 from scipy.linalg import solve_toeplitz
-from scipy.signal import CZT, correlate, oaconvolve
+from scipy.signal import CZT, correlate, lfilter, oaconvolve
 
 from epicycle.signal.checks import check_band, check_fs, check_signal, optional_fs
 
@@ -194,6 +194,12 @@ def linear_prediction_residual(x: ArrayLike, fs: float, *, memory_s: float = 0.0
     return residual
 
 
+# Up to this order a predictor's sums are cheaper taken directly (the record's length times
+# the order, no transform): li2017's 10 ms at 5120 Hz (order 51) on a 10-minute record,
+# 0.13 s against 0.35 s by blocks of FFTs; at 1 MHz (order 10 240) minutes against seconds.
+DIRECT_MAX_ORDER = 128
+
+
 def _block_samples(order: int) -> int:
     """Samples a block of the predictor's sums spans: long against the order, so that the
     overlap each block carries is small, and bounded, so that its transforms' scratch is."""
@@ -201,10 +207,12 @@ def _block_samples(order: int) -> int:
 
 
 def _autocorrelation(centred: NDArray, order: int) -> NDArray:
-    """Lags 0…``order`` of the record's biased autocorrelation, block by block by FFT: the
-    direct sums cost the record's length times the order (minutes for a 10 ms predictor at
-    1 MHz), a transform of the whole record padded by the order a whole-record scratch."""
+    """Lags 0…``order`` of the record's biased autocorrelation: summed directly up to
+    ``DIRECT_MAX_ORDER``, above it block by block by FFT (the direct sums cost the record's
+    length times the order, a transform of the whole record a whole-record scratch)."""
     n, block = centred.size, _block_samples(order)
+    if order <= DIRECT_MAX_ORDER:
+        return np.array([np.dot(centred[: n - k], centred[k:]) for k in range(order + 1)]) / n
     lags = np.zeros(order + 1)
     for start in range(0, n, block):
         head = centred[start : start + block]
@@ -216,9 +224,12 @@ def _autocorrelation(centred: NDArray, order: int) -> NDArray:
 
 
 def _fir_filtered(centred: NDArray, taps: NDArray) -> NDArray:
-    """``centred`` through the FIR filter ``taps`` (zero before the record), block by block
-    by overlap-add: a direct filter costs the length times the taps."""
+    """``centred`` through the FIR filter ``taps`` (zero before the record): directly up to
+    ``DIRECT_MAX_ORDER``, above it block by block by overlap-add (a direct filter costs the
+    length times the taps)."""
     n, order = centred.size, taps.size - 1
+    if order <= DIRECT_MAX_ORDER:
+        return lfilter(taps, [1.0], centred)
     block = _block_samples(order)
     out = np.empty(n)
     for start in range(0, n, block):
