@@ -167,3 +167,13 @@ def test_a_full_disk_leaves_no_report_page_nor_temporary_file(diagnosis, tmp_pat
         write_report(diagnosis, tmp_path)
     # the figures written before the page are whole; the page is absent, not truncated
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{n}.png" for n in FIGURES)
+
+
+def test_the_rate_and_length_analysed_are_labelled_apart_from_the_files(report, diagnosis):
+    """An order-tracked record is analysed at another rate and length than its file's (which
+    the provenance table gives): the page's own figures say they are what was analysed."""
+    page = report.read_text(encoding="utf-8")
+    table = re.search(r'<table id="record">(.*?)</table>', page, re.S).group(1)
+    features = diagnosis.features
+    assert f"<th>analysed at</th><td>{features.fs_hz:g} Hz</td>" in table
+    assert f"<th>length analysed</th><td>{features.duration_s:.3f} s</td>" in table
