@@ -210,9 +210,10 @@ def _autocorrelation(centred: NDArray, order: int) -> NDArray:
     """Lags 0…``order`` of the record's biased autocorrelation: summed directly up to
     ``DIRECT_MAX_ORDER``, above it block by block by FFT (the direct sums cost the record's
     length times the order, a transform of the whole record a whole-record scratch)."""
-    n, block = centred.size, _block_samples(order)
+    n = centred.size
     if order <= DIRECT_MAX_ORDER:
         return np.array([np.dot(centred[: n - k], centred[k:]) for k in range(order + 1)]) / n
+    block = _block_samples(order)
     lags = np.zeros(order + 1)
     for start in range(0, n, block):
         head = centred[start : start + block]
