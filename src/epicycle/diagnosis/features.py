@@ -29,6 +29,7 @@ from epicycle.diagnosis.candidates import (
     shaft_order_lines_hz,
 )
 from epicycle.signal.envelope import (
+    band_squared_envelope_spectra,
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
@@ -48,6 +49,7 @@ __all__ = [
     "extract_features",
     "max_kurtogram_level",
     "pair_cancelled",
+    "recurrence_period_s",
     "shortest_pair_interval_s",
     "widest_useful_level",
 ]
@@ -101,6 +103,10 @@ PAIR_PERIOD_MARGIN = 0.15
 # The model tolerance of a damaged-tooth interval (see epicycle.diagnosis.decision).
 INTERVAL_TOLERANCE_MESH_PERIODS = 0.15
 SIDEBAND_HARMONICS = (1, 2, 3)
+# A stretch of the squared envelope rising over this multiple of the level reached once in
+# every recurrence period of a candidate does not recur: a sporadic transient (a random
+# impact), blanked before the candidate's comb is read (band_squared_envelope_spectra).
+SPORADIC_MULTIPLE = 4.0
 SIDEBAND_ORDERS = (1, 2, 3)
 
 
@@ -815,15 +821,39 @@ def _line_content(spectrum, n, fs, found, band) -> float:
     return spectral_negentropy(ses[ses_hz >= 0.5 * min(c.fault_hz for c in found.values())])
 
 
+def recurrence_period_s(candidate: Candidate) -> float:
+    """The period over which a candidate's impulses recur as a fixed sensor sees them: the
+    fault period, or the longest period of what modulates them (a planet's strikes seen
+    through its passing of the sensor, once per carrier revolution; see
+    :func:`modulation_rates_hz`).
+
+    >>> c = Candidate("p", "planet", ("1",), (300.0,), 10.0, period_s=0.1, passing_hz=4.0)
+    >>> recurrence_period_s(c)
+    0.25
+    """
+    rates = [r for r in modulation_rates_hz(candidate) if r > 0.0]
+    return max([1.0 / candidate.fault_hz] + [1.0 / r for r in rates])
+
+
 def _band_combs(spectrum, n, fs, band, found, lines, shafts, significance, baseline_combs):
-    """Every candidate's comb in ``band``, from the record's spectrum (see
-    :func:`~epicycle.signal.envelope.band_squared_envelope_spectrum`)."""
-    ses_hz, ses = band_squared_envelope_spectrum(spectrum, n, fs, band, _comb_reach_hz(found))
+    """Every candidate's comb in ``band``, from the record's spectrum with the sporadic
+    transients blanked at the candidate's recurrence period (see
+    :func:`~epicycle.signal.envelope.band_squared_envelope_spectra`): a few large random
+    impacts would otherwise put a floor into the envelope spectrum that hides the comb of
+    many small periodic impulses."""
+    period_of = {m: round(recurrence_period_s(c), 9) for m, c in found.items()}
+    periods = sorted(set(period_of.values()))
+    ses_hz, spectra = band_squared_envelope_spectra(
+        spectrum, n, fs, band, _comb_reach_hz(found),
+        recurrence_periods_s=periods, outlier_multiple=SPORADIC_MULTIPLE,
+    )  # fmt: skip
+    ses_of = dict(zip(periods, spectra[1:], strict=True))
     resolution = fs / n
-    return {
-        m: _comb(c, ses_hz, ses, lines, shafts[m], resolution, baseline_combs.get(m), significance)
-        for m, c in found.items()
-    }
+    combs = {}
+    for m, c in found.items():
+        combs[m] = _comb(c, ses_hz, ses_of[period_of[m]], lines, shafts[m], resolution,
+                         baseline_combs.get(m), significance)  # fmt: skip
+    return combs
 
 
 def extract_features(

@@ -7,13 +7,14 @@ Plain functions on arrays, SciPy style: the time axis is ``axis=-1`` and the sam
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import fft as sp_fft
 from scipy.fft import next_fast_len
-from scipy.signal import butter, get_window, sosfilt, sosfilt_zi, sosfreqz
+from scipy.signal import butter, sosfilt, sosfilt_zi, sosfreqz
 
 from epicycle.signal import _long_fft
 from epicycle.signal.checks import check_band, check_signal, optional_fs
@@ -21,9 +22,11 @@ from epicycle.signal.spectrum import _apply_window, _RealTransform
 
 __all__ = [
     "PeakCheck",
+    "band_squared_envelope_spectra",
     "band_squared_envelope_spectrum",
     "envelope",
     "find_peaks_at",
+    "recurrent_peak_level",
     "spectral_negentropy",
     "squared_envelope_spectrum",
     "squared_envelope_spectrum_of",
@@ -285,12 +288,97 @@ def band_squared_envelope_spectrum(
     >>> bool(np.max(np.abs(fast - ref[: f.size])) < 0.02 * ref[1:f.size].max())
     True
     """
+    frequencies, spectra = band_squared_envelope_spectra(spectrum, n, fs, band, up_to_hz)
+    return frequencies, spectra[0]
+
+
+def recurrent_peak_level(x: ArrayLike, fs: float, period_s: float) -> float | None:
+    """The median over the whole periods of ``x`` of each period's maximum: the height a
+    signal reaches once in every period.
+
+    An impulse that recurs every ``period_s`` reaches it in every period; a sporadic one
+    (a random impact) in a few, which leaves the median where the rest are. ``None`` when
+    ``x`` holds fewer than three whole periods.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> fs = 1000.0
+    >>> x = np.zeros(2000)
+    >>> x[::100] = 1.0                             # an impulse every 0.1 s
+    >>> x[[550, 1250]] = 50.0                      # two impacts
+    >>> recurrent_peak_level(x, fs, 0.1)
+    1.0
+    """
+    fs_ = optional_fs(fs, required=True)
+    assert fs_ is not None
+    values = np.asarray(x, dtype=float)
+    if not np.isfinite(period_s) or period_s <= 0:
+        raise ValueError(f"period_s must be a positive duration, got {period_s!r}")
+    length = max(1, round(period_s * fs_))
+    periods = values.size // length
+    if periods < 3:
+        return None
+    maxima = values[: periods * length].reshape(periods, length).max(axis=1)
+    return float(np.median(maxima))
+
+
+def band_squared_envelope_spectra(
+    spectrum: ArrayLike,
+    n: int,
+    fs: float,
+    band: tuple[float, float],
+    up_to_hz: float,
+    recurrence_periods_s: Sequence[float] = (),
+    outlier_multiple: float = 4.0,
+) -> tuple[NDArray, list[NDArray]]:
+    """:func:`band_squared_envelope_spectrum`, and the same spectrum with the squared
+    envelope's sporadic transients blanked, for each of ``recurrence_periods_s``.
+
+    A few large sporadic transients (random impacts ringing a resonance) put a broadband
+    floor into the squared envelope spectrum that hides the lines of many small periodic
+    impulses. What recurs every period reaches the :func:`recurrent_peak_level` (the median
+    over the periods of each period's maximum) in most periods; a transient rising over
+    ``outlier_multiple`` times it does not recur. Each stretch of the squared envelope
+    above the recurrent level that rises over that is set to the mean of the rest, so
+    that a transient contributes no more than one recurring impulse, while a train
+    recurring at that period keeps its lines. The blanks fall where the transients do,
+    not at the period: they make no periodicity of their own.
+
+    Returns
+    -------
+    (ndarray, list of ndarray)
+        Frequencies, and the spectrum as it is followed by one per recurrence period (the
+        first itself, not a copy, where nothing rises over the outlier level or the record
+        holds fewer than three periods).
+
+    Examples
+    --------
+    A train of small impulses at 8 Hz, and four large impacts at random times, ringing the
+    same band:
+
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(1)
+    >>> fs, n = 10_000.0, 50_000
+    >>> x = 0.3 * rng.standard_normal(n)
+    >>> x[::1250] += 8.0
+    >>> x[rng.choice(n, 4, replace=False)] += 400.0
+    >>> x -= x.mean()
+    >>> f, (plain, blanked) = band_squared_envelope_spectra(
+    ...     np.fft.rfft(x), n, fs, (2000.0, 4000.0), 50.0, recurrence_periods_s=[0.125])
+    >>> line = int(np.argmin(np.abs(f - 8.0)))
+    >>> floor = lambda s: float(np.median(s[(f > 10.0) & (f < 14.0)]))
+    >>> bool(plain[line] < 3 * floor(plain) and blanked[line] > 5 * floor(blanked))
+    True
+    """
     record_spectrum = np.asarray(spectrum)
     fs_ = optional_fs(fs, required=True)
     assert fs_ is not None
     lo, hi = check_band(band, fs_)
     if not np.isfinite(up_to_hz) or up_to_hz <= 0:
         raise ValueError(f"up_to_hz must be a positive frequency, got {up_to_hz!r}")
+    if not np.isfinite(outlier_multiple) or outlier_multiple < 1.0:
+        raise ValueError(f"outlier_multiple must be at least 1, got {outlier_multiple!r}")
     df = fs_ / n
     width = hi - lo
     # half a bandwidth either side: the filter's power gain there is 30 dB down or more
@@ -311,6 +399,7 @@ def band_squared_envelope_spectrum(
             k = np.arange(first + start, first + stop)
             block *= np.abs(sosfreqz(sos, worN=k * df, fs=fs_)[1]) ** 2
     pair = _long_fft.factor_pair(m)
+    raw = None
     if pair is None:
         analytic = np.fft.ifft(baseband)
         del baseband
@@ -318,10 +407,8 @@ def band_squared_envelope_spectrum(
         squared = np.abs(analytic)
         del analytic
         squared **= 2
-        squared -= squared.mean()
-        window = get_window("hann", m, fftbins=True)
-        squared *= window
-        ses = np.abs(np.fft.rfft(squared)) / window.sum()
+        raw = squared.copy() if recurrence_periods_s else None
+        ses = _windowed_magnitude(squared, squared)
     else:  # a long band, transformed in place: |ifft(X)|·m = |fft(conj X)|
         np.conjugate(baseband, out=baseband)
         magnitude = np.abs(_long_fft.forward(baseband, pair))
@@ -333,18 +420,63 @@ def band_squared_envelope_spectrum(
         del magnitude
         squared /= n
         squared **= 2
-        squared -= squared.mean()
-        gain = _apply_window(squared, "hann")
+        raw = squared.copy() if recurrence_periods_s else None
+        ses = _windowed_magnitude(squared, windowed)
         del squared
-        ses = windowed.magnitude()
-        ses /= gain
-    ses[1:] *= 2.0
-    if m % 2 == 0:
-        ses[-1] /= 2.0
     # the bins up to up_to_hz only (and a copy of them, the rest freed)
     frequencies = np.arange(min(ses.size, top)) * df
     end = int(np.searchsorted(frequencies, up_to_hz, side="right"))
-    return frequencies[:end], ses[:end].copy()
+    plain = _one_sided(ses, m)[:end].copy()
+    del ses
+    out = [plain]
+    for period in recurrence_periods_s:
+        assert raw is not None
+        # the squared envelope's rate is m samples over the record's duration
+        level = recurrent_peak_level(raw, m / (n / fs_), period)
+        if level is None or float(raw.max()) <= outlier_multiple * level:
+            out.append(plain)
+            continue
+        blanked = _blanked(raw, level, outlier_multiple * level)
+        out.append(_one_sided(_windowed_magnitude(blanked, blanked), m)[:end].copy())
+    return frequencies[:end], out
+
+
+def _blanked(x: NDArray, level: float, outlier: float) -> NDArray:
+    """A copy of ``x`` with every stretch above ``level`` that rises over ``outlier`` set to
+    the mean of the rest: a transient's peak and the ringing tail that keeps it above the
+    recurring level go, and what is left of it is no more than one recurring impulse."""
+    above = np.concatenate(([0], (x > level).view(np.int8), [0]))
+    edges = np.flatnonzero(np.diff(above))
+    starts, stops = edges[::2], edges[1::2]
+    # between one stretch and the next nothing exceeds level, so each maximum is its stretch's
+    peaks = np.maximum.reduceat(x, starts)
+    keep = np.ones(x.size, dtype=bool)
+    for start, stop in zip(starts[peaks > outlier], stops[peaks > outlier], strict=True):
+        keep[start:stop] = False
+    out = x.copy()
+    out[~keep] = float(np.mean(x[keep]))
+    return out
+
+
+def _windowed_magnitude(squared: NDArray, transform) -> NDArray:
+    """|rfft| of ``squared`` (mean removed, Hann-windowed, in place) over the window's sum;
+    ``transform`` is ``squared`` itself or the :class:`_RealTransform` holding it."""
+    squared -= squared.mean()
+    gain = _apply_window(squared, "hann")
+    if isinstance(transform, _RealTransform):
+        ses = transform.magnitude()
+    else:
+        ses = np.abs(np.fft.rfft(squared))
+    ses /= gain
+    return ses
+
+
+def _one_sided(ses: NDArray, m: int) -> NDArray:
+    """``ses`` with its interior bins doubled (in place): the negative frequencies folded in."""
+    ses[1:] *= 2.0
+    if m % 2 == 0:
+        ses[-1] /= 2.0
+    return ses
 
 
 def spectral_negentropy(spectrum: ArrayLike) -> float:
