@@ -6,10 +6,12 @@ import numpy as np
 import pytest
 
 from epicycle.signal import (
+    band_squared_envelope_spectra,
     band_squared_envelope_spectrum,
     envelope,
     fast_kurtogram,
     find_peaks_at,
+    recurrent_peak_level,
     squared_envelope_spectrum,
 )
 
@@ -222,3 +224,58 @@ def test_a_long_bands_envelope_spectrum_is_the_short_ones(monkeypatch):
     assert not np.array_equal(long, short)  # the other path was taken
     np.testing.assert_array_equal(f_long, f)
     np.testing.assert_allclose(long, short, rtol=0, atol=1e-12 * short.max())
+
+
+def _rung(n: int, fs: float, at_s, size: float, f_r: float, decay_per_s: float):
+    """Impulses of ``size`` at ``at_s`` ringing a resonance ``f_r`` that decays at
+    ``decay_per_s`` (1/s)."""
+    x = np.zeros(n)
+    np.add.at(x, np.round(np.asarray(at_s) * fs).astype(int), size)
+    t = np.arange(int(8.0 / decay_per_s * fs)) / fs
+    return np.convolve(x, np.exp(-decay_per_s * t) * np.sin(2 * np.pi * f_r * t))[:n]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_sporadic_impacts_blanked_reveal_the_periodic_comb_and_make_none_alone(seed):
+    """Small impulses every 1/13 s ringing 3 kHz, and four impacts 30 times larger at random
+    times ringing their own 3.3 kHz resonance longer, in the same band: the impacts' floor
+    hides the comb (no harmonic over 3.82× its floor, the diagnosis's threshold for four
+    bands); blanked at the train's period, all five stand out. The impacts alone, blanked
+    the same way, make no comb."""
+    fs, n, fault = 20_000.0, 2**16, 13.0
+    rng = np.random.default_rng(seed)
+    train = _rung(n, fs, np.arange(0.0, n / fs, 1.0 / fault), 1.0, 3000.0, 300.0)
+    impacts = _rung(n, fs, rng.uniform(0.0, n / fs, 4), 30.0, 3300.0, 150.0)
+    noise = 0.3 * rng.standard_normal(n)
+    harmonics = fault * np.arange(1, 6)
+
+    def present(x):
+        x = x - x.mean()
+        f, spectra = band_squared_envelope_spectra(
+            np.fft.rfft(x), n, fs, (2000.0, 4000.0), 80.0, recurrence_periods_s=[1.0 / fault]
+        )
+        return [
+            int(find_peaks_at(f, s, harmonics, tolerance_hz=0.5, significance=3.82).present.sum())
+            for s in spectra
+        ]
+
+    as_is, blanked = present(train + impacts + noise)
+    assert as_is < 3 <= blanked == 5
+    assert max(present(impacts + noise)) < 3
+
+
+def test_blanking_leaves_a_record_without_sporadic_transients_as_it_is():
+    fs, x = impulse_train_through_resonance()
+    x = x - x.mean()
+    _, (as_is, blanked) = band_squared_envelope_spectra(
+        np.fft.rfft(x), x.size, fs, (2000.0, 4000.0), 80.0, recurrence_periods_s=[1 / 13.0]
+    )
+    assert blanked is as_is
+
+
+def test_recurrent_peak_level_needs_three_periods():
+    x = np.ones(250)
+    assert recurrent_peak_level(x, 1000.0, 0.1) is None
+    assert recurrent_peak_level(np.ones(300), 1000.0, 0.1) == 1.0
+    with pytest.raises(ValueError, match="period_s"):
+        recurrent_peak_level(x, 1000.0, 0.0)

@@ -32,6 +32,8 @@ envelope                      -- Hilbert envelope, optionally after a band-pass
 squared_envelope_spectrum     -- squared envelope spectrum (SES) of a record
 squared_envelope_spectrum_of  -- SES of an envelope already computed
 band_squared_envelope_spectrum -- SES of one band up to a frequency, from the record's FFT
+band_squared_envelope_spectra -- the same, and with sporadic transients blanked per period
+recurrent_peak_level          -- the median over whole periods of each period's maximum
 find_peaks_at                 -- check for spectral peaks at given frequencies
 spectral_negentropy           -- how much a spectrum's power gathers into lines (infogram)
 PeakCheck                     -- the peaks found (or not) at each target frequency
@@ -73,9 +75,11 @@ SignalInputError              -- a signal that cannot be used, and why
 from epicycle.signal.checks import SignalInputError, check_samples
 from epicycle.signal.envelope import (
     PeakCheck,
+    band_squared_envelope_spectra,
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
+    recurrent_peak_level,
     spectral_negentropy,
     squared_envelope_spectrum,
     squared_envelope_spectrum_of,
@@ -132,6 +136,7 @@ __all__ = [
     "SpeedVariation",
     "SynchronousAverage",
     "amplitude_spectrum",
+    "band_squared_envelope_spectra",
     "band_squared_envelope_spectrum",
     "cepstral_prewhitening",
     "check_samples",
@@ -145,6 +150,7 @@ __all__ = [
     "linear_prediction_residual",
     "order_track",
     "rank_sideband_candidates",
+    "recurrent_peak_level",
     "sideband_energy",
     "sideband_frequencies",
     "spectral_kurtosis_value",
