@@ -11,6 +11,7 @@ from epicycle.signal import (
     envelope,
     fast_kurtogram,
     find_peaks_at,
+    noise_exceedance,
     recurrent_peak_level,
     squared_envelope_spectrum,
 )
@@ -239,7 +240,7 @@ def _rung(n: int, fs: float, at_s, size: float, f_r: float, decay_per_s: float):
 def test_sporadic_impacts_blanked_reveal_the_periodic_comb_and_make_none_alone(seed):
     """Small impulses every 1/13 s ringing 3 kHz, and four impacts 30 times larger at random
     times ringing their own 3.3 kHz resonance longer, in the same band: the impacts' floor
-    hides the comb (no harmonic over 3.82× its floor, the diagnosis's threshold for four
+    hides the comb (no harmonic over 3.11× its floor, the diagnosis's threshold for four
     bands); blanked at the train's period, all five stand out. The impacts alone, blanked
     the same way, make no comb."""
     fs, n, fault = 20_000.0, 2**16, 13.0
@@ -255,7 +256,7 @@ def test_sporadic_impacts_blanked_reveal_the_periodic_comb_and_make_none_alone(s
             np.fft.rfft(x), n, fs, (2000.0, 4000.0), 80.0, recurrence_periods_s=[1.0 / fault]
         )
         return [
-            int(find_peaks_at(f, s, harmonics, tolerance_hz=0.5, significance=3.82).present.sum())
+            int(find_peaks_at(f, s, harmonics, tolerance_hz=0.5, significance=3.11).present.sum())
             for s in spectra
         ]
 
@@ -279,3 +280,31 @@ def test_recurrent_peak_level_needs_three_periods():
     assert recurrent_peak_level(np.ones(300), 1000.0, 0.1) == 1.0
     with pytest.raises(ValueError, match="period_s"):
         recurrent_peak_level(x, 1000.0, 0.0)
+
+
+@pytest.fixture(scope="module")
+def noise_bins_over_median():
+    """Bins of the envelope spectra of 24 records of Gaussian noise, each over its
+    record's median: every third bin (the Hann window leaves those uncorrelated), far below
+    the 3 kHz band, where the spectrum of the squared envelope is flat."""
+    fs, n = 10_240.0, 2**16
+    rng = np.random.default_rng(3)
+    over = []
+    for _ in range(24):
+        x = rng.standard_normal(n)
+        f, ses = band_squared_envelope_spectrum(np.fft.rfft(x), n, fs, (1000.0, 4000.0), 160.0)
+        bins = ses[(f >= 10.0) & (f <= 160.0)][::3]
+        over.append(bins / np.median(bins))
+    return np.concatenate(over)
+
+
+@pytest.mark.parametrize("ratio", [1.5, 2.0, 2.5])
+def test_a_noise_bin_of_the_envelope_spectrum_passes_c_medians_as_a_rayleigh_bin(
+    noise_bins_over_median, ratio
+):
+    # the envelope spectra are magnitudes: a noise bin passes c x the median with 2^(-c^2),
+    # not the 2^(-c) of a bin's power (0.35, 0.25, 0.18 here against 0.21, 0.063, 0.013)
+    p = noise_exceedance(ratio)
+    assert p == pytest.approx(2.0 ** -(ratio**2))
+    binomial_sd = np.sqrt(p * (1.0 - p) / noise_bins_over_median.size)
+    assert abs(np.mean(noise_bins_over_median > ratio) - p) < 4.0 * binomial_sd

@@ -35,6 +35,7 @@ band_squared_envelope_spectrum -- SES of one band up to a frequency, from the re
 band_squared_envelope_spectra -- the same, and with sporadic transients blanked per period
 recurrent_peak_level          -- the median over whole periods of each period's maximum
 find_peaks_at                 -- check for spectral peaks at given frequencies
+noise_exceedance              -- chance a noise bin of an amplitude spectrum exceeds c x median
 spectral_negentropy           -- how much a spectrum's power gathers into lines (infogram)
 PeakCheck                     -- the peaks found (or not) at each target frequency
 
@@ -79,6 +80,7 @@ from epicycle.signal.envelope import (
     band_squared_envelope_spectrum,
     envelope,
     find_peaks_at,
+    noise_exceedance,
     recurrent_peak_level,
     spectral_negentropy,
     squared_envelope_spectrum,
@@ -148,6 +150,7 @@ __all__ = [
     "impulse_times",
     "kurtogram_band_signal",
     "linear_prediction_residual",
+    "noise_exceedance",
     "order_track",
     "rank_sideband_candidates",
     "recurrent_peak_level",
