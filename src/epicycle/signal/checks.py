@@ -40,6 +40,26 @@ def check_fs(fs: object) -> float:
     return value
 
 
+def check_duration(value: object, name: str) -> float:
+    """``value`` as a float of seconds, or ValueError naming ``name`` if it is not a
+    positive finite duration."""
+    try:
+        seconds = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive duration in s, got {value!r}") from None
+    if not math.isfinite(seconds) or seconds <= 0:
+        raise ValueError(f"{name} must be a positive duration in s, got {value!r}")
+    return seconds
+
+
+def check_outlier_multiple(value: float) -> float:
+    """``value`` as a float, or ValueError if it is not a finite multiple of at least 1 (an
+    outlier rises over the recurrent level, never under it)."""
+    if not math.isfinite(value) or value < 1.0:
+        raise ValueError(f"outlier_multiple must be at least 1, got {value!r}")
+    return float(value)
+
+
 def optional_fs(fs: float | None, *, required: bool) -> float | None:
     """``fs`` checked as :func:`check_fs`, or None where it may be left out."""
     if fs is None:

@@ -17,7 +17,13 @@ from scipy.fft import next_fast_len
 from scipy.signal import butter, sosfilt, sosfilt_zi
 
 from epicycle.signal import _long_fft
-from epicycle.signal.checks import check_band, check_signal, optional_fs
+from epicycle.signal.checks import (
+    check_band,
+    check_duration,
+    check_outlier_multiple,
+    check_signal,
+    optional_fs,
+)
 from epicycle.signal.spectrum import _apply_window, _RealTransform
 
 __all__ = [
@@ -347,8 +353,7 @@ def recurrent_peak_level(x: ArrayLike, fs: float, period_s: float) -> float | No
     fs_ = optional_fs(fs, required=True)
     assert fs_ is not None
     values = np.asarray(x, dtype=float)
-    if not np.isfinite(period_s) or period_s <= 0:
-        raise ValueError(f"period_s must be a positive duration, got {period_s!r}")
+    check_duration(period_s, "period_s")
     length = max(1, round(period_s * fs_))
     periods = values.size // length
     if periods < 3:
@@ -411,8 +416,7 @@ def band_squared_envelope_spectra(
     lo, hi = check_band(band, fs_)
     if not np.isfinite(up_to_hz) or up_to_hz <= 0:
         raise ValueError(f"up_to_hz must be a positive frequency, got {up_to_hz!r}")
-    if not np.isfinite(outlier_multiple) or outlier_multiple < 1.0:
-        raise ValueError(f"outlier_multiple must be at least 1, got {outlier_multiple!r}")
+    check_outlier_multiple(outlier_multiple)
     df = fs_ / n
     width = hi - lo
     # half a bandwidth either side: the filter's power gain there is 30 dB down or more
@@ -538,8 +542,7 @@ def _sporadic_levels(
 ) -> tuple[float, float] | None:
     """The recurrent level of ``values`` and the outlier level over it, or None when
     nothing rises over the outlier level or there are fewer than three periods."""
-    if not np.isfinite(outlier_multiple) or outlier_multiple < 1.0:
-        raise ValueError(f"outlier_multiple must be at least 1, got {outlier_multiple!r}")
+    check_outlier_multiple(outlier_multiple)
     level = recurrent_peak_level(values, fs, period_s)
     if level is None or float(values.max()) <= outlier_multiple * level:
         return None

@@ -56,7 +56,7 @@ import scipy.stats
 from numpy.lib.stride_tricks import sliding_window_view
 from numpy.typing import ArrayLike, NDArray
 
-from epicycle.signal.checks import check_samples
+from epicycle.signal.checks import check_duration, check_samples
 
 __all__ = ["ImpulsePairs", "find_impulse_pairs", "impulse_times"]
 
@@ -425,9 +425,7 @@ def find_impulse_pairs(
                 f"period_range_s must be (low, high) with 0 < low < high, got {period_range_s}"
             )
     else:
-        low = high = float(period_s)
-        if not (math.isfinite(low) and low > 0):
-            raise ValueError(f"period_s must be a positive duration in s, got {period_s!r}")
+        low = high = check_duration(period_s, "period_s")
     if min_interval_s is not None and not (0 <= float(min_interval_s) < low / 2):
         raise ValueError(
             f"min_interval_s must be >= 0 and below half the shortest period ({low / 2:.4g} s),"

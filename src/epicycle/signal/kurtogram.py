@@ -43,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.signal import firwin
 
-from epicycle.signal.checks import check_fs
+from epicycle.signal.checks import check_duration, check_fs, check_outlier_multiple
 
 __all__ = ["Kurtogram", "fast_kurtogram", "kurtogram_band_signal", "spectral_kurtosis_value"]
 
@@ -758,13 +758,8 @@ def fast_kurtogram(
     nlevel = int(nlevel)
     blanking = None
     if recurrence_period_s is not None:
-        if not np.isfinite(recurrence_period_s) or recurrence_period_s <= 0:
-            raise ValueError(
-                f"recurrence_period_s must be a positive duration, got {recurrence_period_s!r}"
-            )
-        if not np.isfinite(outlier_multiple) or outlier_multiple < 1.0:
-            raise ValueError(f"outlier_multiple must be at least 1, got {outlier_multiple!r}")
-        blanking = _Blanking(recurrence_period_s * fs, float(outlier_multiple), arr.size)
+        period_s = check_duration(recurrence_period_s, "recurrence_period_s")
+        blanking = _Blanking(period_s * fs, check_outlier_multiple(outlier_multiple), arr.size)
     grid = _kurtogram_grid(arr, nlevel, kurtosis, blanking)
     levels = _row_levels(nlevel)
     ncols = grid.shape[1]

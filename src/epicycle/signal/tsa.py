@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline
 
-from epicycle.signal.checks import check_fs
+from epicycle.signal.checks import check_duration, check_fs
 from epicycle.signal.spectrum import Window, _largest_bin, _one_sided_amplitude
 
 __all__ = [
@@ -532,9 +532,7 @@ def time_synchronous_average(
             f"give exactly one of period_s, tacho and pulse_times, got {given or 'none'}"
         )
     if period_s is not None:
-        period = float(period_s)
-        if not math.isfinite(period) or period <= 0:
-            raise ValueError(f"period_s must be a positive duration in s, got {period_s!r}")
+        period = check_duration(period_s, "period_s")
         speed_hz: float | None = 1.0 / period
     else:
         speed_hz = None
