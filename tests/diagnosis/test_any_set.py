@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 import epicycle
 from epicycle.diagnosis.decision import (
     FREQUENCY_ONLY_SCORE,
     KURTOSIS_SIGNIFICANCE,
+    NOT_IMPULSIVE_DAMAGE_SCORE,
     calibrated,
     decide,
 )
@@ -118,39 +120,66 @@ def test_a_strike_length_expected_interval_is_not_measured(peer_600, carrier_fea
     assert "within one strike" in finding.statement
 
 
-def test_the_gate_says_it_decided_and_the_confidence_follows(peer_600, carrier_features):
-    # the damaged record's combs, with a kurtogram maximum under the gate
-    k = carrier_features.kurtogram
-    z = carrier_features.kurtosis_significance
-    quiet = dataclasses.replace(k, kmax=k.kmax * 0.5 * KURTOSIS_SIGNIFICANCE / z)
-    features = dataclasses.replace(carrier_features, kurtogram=quiet)
+def _quiet(features):
+    """``features`` with every band of its kurtogram half as far above Gaussian noise as
+    the damage gate asks."""
+    k = features.kurtogram
+    quiet = dataclasses.replace(
+        k, grid=k.grid * 0.5 * KURTOSIS_SIGNIFICANCE / features.kurtosis_significance
+    )
+    return dataclasses.replace(features, kurtogram=quiet)
+
+
+def test_a_comb_counting_as_damage_under_the_gate_is_damage_at_low_confidence(
+    peer_600, carrier_features
+):
+    # the damaged record's combs, with a kurtogram under the gate: the combs decide, and the
+    # gate's disagreement holds the confidence down (never "healthy" at confidence 0)
+    features = _quiet(carrier_features)
     assert features.kurtosis_significance < KURTOSIS_SIGNIFICANCE
+    d = decide(features, peer_600)
+    assert d.verdict == "damaged" and d.member == "p"
+    gate = next(f for f in d.findings if f.step == "impulsiveness")
+    damage = next(f for f in d.findings if f.step == "damage")
+    assert "contradicts the verdict" in gate.statement and gate.supports is False
+    assert "gate calls quiet" in damage.statement and damage.supports is True
+    assert damage.evidence == ("comb, not impulsive", NOT_IMPULSIVE_DAMAGE_SCORE)
+    assert d.confidence <= NOT_IMPULSIVE_DAMAGE_SCORE
+    assert decide(carrier_features, peer_600).confidence > d.confidence
+
+
+def test_the_gate_says_it_decided_when_no_comb_counts(peer_600, carrier_features):
+    features = _quiet(carrier_features)
+    # no comb counts: every harmonic taken as absent
+    features = dataclasses.replace(
+        features,
+        combs={
+            m: dataclasses.replace(c, present=np.zeros_like(c.present), fraction=0.0)
+            for m, c in features.combs.items()
+        },
+    )
     d = decide(features, peer_600)
     assert d.verdict == "healthy"
     gate = next(f for f in d.findings if f.step == "impulsiveness")
     damage = next(f for f in d.findings if f.step == "damage")
     assert "gate decides" in gate.statement
-    assert "gate decided" in damage.statement and "contradicts the verdict" in damage.statement
-    assert damage.supports is False
-    assert "no fault characteristic frequency" not in damage.statement
-    # the confidence is the damage finding's score, calibrated from one minus the
-    # contradicting comb's damage score: a small margin, and no more than a record with no
-    # comb at all would get
+    assert "gate decided" in damage.statement and "which agrees" in damage.statement
+    assert damage.supports is True
     strongest = max(c.score for c in features.combs.values())
-    assert damage.evidence == ("gate", pytest.approx(1.0 - strongest)) and strongest > 0.8
+    assert damage.evidence == ("gate", pytest.approx(1.0 - strongest))
     assert d.confidence == pytest.approx(damage.score)
-    assert d.confidence <= calibrated("healthy", "gate", 1.0)
     assert f"confidence {d.confidence:.2f}" in damage.statement
 
 
 def test_combs_deciding_healthy_say_so():
     peer = build(peer_set(speed_rpm=800.0))
-    r = epicycle.simulate(peer, 4.0).with_noise(10.0, 3)
+    r = epicycle.simulate(peer, 4.0)
     d = epicycle.diagnose(r.channel("rot_acc:r"), r.fs_hz, peer)
     assert d.verdict == "healthy"
     damage = next(f for f in d.findings if f.step == "damage")
     assert damage.supports is True
-    # the healthy mesh vibration with a little noise passes the gate (10.4 σ): the combs decide
+    # the noise-free healthy mesh vibration is not Gaussian: it passes the gate (38 σ), and
+    # the combs decide (with 10 dB of noise it stands 3.7 σ above noise's kurtosis)
     assert d.features.kurtosis_significance >= KURTOSIS_SIGNIFICANCE
     assert "gate decided" not in damage.statement
     assert damage.statement.startswith("the record is impulsive, but no fault")

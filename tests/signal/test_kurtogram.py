@@ -370,3 +370,33 @@ def test_bad_recurrence_arguments(period, multiple, match):
     x = np.random.default_rng(0).standard_normal(4096)
     with pytest.raises(ValueError, match=match):
         fast_kurtogram(x, 1000.0, 2, recurrence_period_s=period, outlier_multiple=multiple)
+
+
+def test_gaussian_noise_significance_does_not_grow_with_the_record_length():
+    """The edge bands' kurtosis for noise (about 0.18 at level 1, at any length) is taken
+    off before dividing by the estimate's spread: the raw maximum over 2/√n grows as √n
+    (past the 10 σ damage gate at 2^18 samples), the significance stays that of a maximum
+    of noise (a few σ) at every length."""
+    raw, significance = [], []
+    for n in (2**14, 2**18):
+        kg = fast_kurtogram(np.random.default_rng(3).standard_normal(n), 1.0, nlevel=6)
+        raw.append(kg.kmax / (2.0 / np.sqrt(n / 2.0**kg.level)))
+        significance.append(kg.significance(n).max())
+    assert raw[1] > 10.0 and raw[1] > 2.5 * raw[0]
+    assert max(significance) < 6.0
+
+
+def test_an_impulsive_band_stands_out_in_significance():
+    """Impulses ringing a resonance stand far above noise in significance, where they ring."""
+    fs, n = 10240.0, 2**16
+    rng = np.random.default_rng(4)
+    x = rng.standard_normal(n)
+    t = np.arange(200) / fs
+    ring = 8.0 * np.exp(-300.0 * t) * np.sin(2 * np.pi * 2500.0 * t)
+    for start in range(100, n - 200, 1024):
+        x[start : start + 200] += ring
+    kg = fast_kurtogram(x, fs, nlevel=6)
+    z = kg.significance(n)
+    row, col = np.unravel_index(np.argmax(z), z.shape)
+    assert z.max() > 30.0
+    assert abs(kg.frequencies_hz[col] - 2500.0) < fs / 2 ** (kg.levels[row] + 1)

@@ -50,8 +50,11 @@ The confidence is the product of the deciding steps' scores, so by the chain rul
 probability that nothing the diagnosis names is wrong, and never above any one of them. It
 is relative to the draws' mix of damaged and healthy records and of conditions (see
 docs/diagnosis.md). The findings say which step decided a healthy verdict: the
-impulsiveness gate (a comb that would count as damage is then reported as contradicting
-the verdict) or the combs.
+impulsiveness gate (no band impulsive, and no comb counting as damage either) or the
+combs. The gate is a first screen, and the combs decide: a comb that counts as damage on a
+record the gate calls quiet gives a damaged verdict whose damage step scores
+``NOT_IMPULSIVE_DAMAGE_SCORE`` at most, the impulsiveness finding saying that it
+contradicts the verdict (never "healthy" at a confidence of nothing).
 """
 
 from __future__ import annotations
@@ -83,6 +86,9 @@ __all__ = ["DETECTION_FRACTION", "calibrated", "decide"]
 
 KURTOSIS_SIGNIFICANCE = 10.0
 HIDDEN_COMB_CONFIDENCE = 0.5
+# The damage step's score for a comb that counts as damage on a record under the gate: the
+# two steps disagree, and no draw of the calibration made such a record (docs/diagnosis.md).
+NOT_IMPULSIVE_DAMAGE_SCORE = 0.5
 # A healthy verdict of the combs on a record this impulsive (kurtogram maximum in σ of
 # Gaussian noise's) is its own kind of evidence: something struck that no comb explains. On
 # the calibration's fit draws (seed 12) 18 % of such verdicts were misses against 7 % below
@@ -245,11 +251,9 @@ def _healthy(
 ) -> Diagnosis:
     """A healthy verdict, said by the step that reached it.
 
-    With ``gate_decided`` the impulsiveness gate decided (no band impulsive enough): the
-    combs were not needed, and a comb that would have counted as damage contradicts the
-    verdict, which the confidence (one minus its damage score) and the finding say. Else
-    the record was impulsive and no comb was detected: the finding says why the strongest
-    one was not.
+    With ``gate_decided`` the impulsiveness gate decided (no band impulsive enough) and
+    no comb counts as damage either, which the finding says. Else the record was impulsive
+    and no comb was detected: the finding says why the strongest one was not.
     """
     strongest = max(features.combs.values(), key=_damage_score)
     score = _damage_score(strongest)
@@ -260,7 +264,6 @@ def _healthy(
     else:
         kind = "combs, strongly impulsive"
     scored = _scored("healthy", kind, 1.0 - score)
-    would_count = comb_detected(strongest, base.get(strongest.member))
     needs = (
         f"damage needs at least {DETECTION_HARMONIC_SHARE:.0%} of the usable harmonics and "
         f"{100 * DETECTION_FRACTION:.0f} % of the line power"
@@ -269,23 +272,16 @@ def _healthy(
     if gate_decided:
         statement = (
             "the impulsiveness gate decided (no band is impulsive enough for damage); the "
-            f"envelope's strongest comb, {_comb_words(strongest)} ({needs}): "
-            + (
-                "it would count as damage, so it contradicts the verdict"
-                if would_count
-                else "it does not count as damage either, which agrees"
-            )
-            + f"; its damage score {score:.2f} leaves the verdict at confidence "
-            f"{scored['score']:.2f}"
+            f"envelope's strongest comb, {_comb_words(strongest)} ({needs}): it does not "
+            f"count as damage either, which agrees; its damage score {score:.2f} leaves the "
+            f"verdict at confidence {scored['score']:.2f}"
         )
-        supports: bool = not would_count
     else:
         statement = (
             "the record is impulsive, but no fault characteristic frequency shows as damage "
             f"in the envelope: the strongest comb, {_comb_words(strongest)} ({needs})"
         )
-        supports = True
-    findings.append(Finding("damage", statement, supports=supports, **scored))
+    findings.append(Finding("damage", statement, supports=True, **scored))
     confidence = _confidence_of(findings)
     hidden = _hidden_combs(features) if not gate_decided else []
     if hidden:
@@ -336,23 +332,29 @@ def decide(
     findings.append(Finding("band", _band_words(features), supports=True, score=1.0))
     base = features.baseline_combs if baseline is not None else {}
     z = features.kurtosis_significance
-    if z < KURTOSIS_SIGNIFICANCE:
-        findings.append(
-            Finding(
-                "impulsiveness",
-                f"no band is impulsive: the kurtogram's maximum is {z:.1f} standard deviations "
-                f"of Gaussian noise's (damage needs {KURTOSIS_SIGNIFICANCE:g}); this gate "
-                "decides the verdict",
-                supports=True,
-                score=1.0,
-            )
-        )
-        return _healthy(features, findings, gate_decided=True, base=base, **context)
+    impulsive = z >= KURTOSIS_SIGNIFICANCE
     detected = [
         features.candidates[m]
         for m, comb in features.combs.items()
         if comb_detected(comb, base.get(m))
     ]
+    if not impulsive:
+        gate = (
+            f"no band is impulsive: the kurtogram's most significant band stands {z:.1f} "
+            "standard deviations above Gaussian noise's kurtosis there (damage needs "
+            f"{KURTOSIS_SIGNIFICANCE:g})"
+        )
+        if not detected:
+            findings.append(Finding("impulsiveness", gate + "; this gate decides the verdict",
+                                    supports=True, score=1.0))  # fmt: skip
+            return _healthy(features, findings, gate_decided=True, base=base, **context)
+        # the combs decide (the gate is a first screen): a comb that counts as damage on a
+        # record the gate calls quiet is damage with the two steps disagreeing, which no
+        # draw of the calibration made; the damage step's score is held at as likely as not
+        findings.append(Finding("impulsiveness", gate + ", yet a fault comb counts as "
+                                "damage: it contradicts the verdict, whose confidence is held "
+                                f"at {NOT_IMPULSIVE_DAMAGE_SCORE:g} at most", supports=False,
+                                score=NOT_IMPULSIVE_DAMAGE_SCORE))  # fmt: skip
     if not detected:
         return _healthy(features, findings, gate_decided=False, base=base, **context)
 
@@ -370,15 +372,21 @@ def decide(
             else ", absent from the baseline"
         )
     group = [c for c in features.candidates.values() if _same_frequency(c, best, resolution)]
+    damage_evidence = (
+        _scored("damage", "comb", detect_score)
+        if impulsive
+        else _scored("damage", "comb, not impulsive", min(detect_score, NOT_IMPULSIVE_DAMAGE_SCORE))
+    )
     findings.append(
         Finding(
             "damage",
             f"the envelope shows {comb.n_counted} of {comb.n_usable} usable harmonics of "
             f"{comb.fault_hz:.3f} Hz, the fault frequency of "
             f"{' and '.join(c.member for c in group)}, holding {100 * comb.fraction:.1f} % "
-            f"of the envelope's line power{gain}",
+            f"of the envelope's line power{gain}"
+            + ("" if impulsive else " (on a record the impulsiveness gate calls quiet)"),
             supports=True,
-            **_scored("damage", "comb", detect_score),
+            **damage_evidence,
         )
     )
     others = [c for c in detected if c not in group and not set(c.stages) & set(best.stages)]

@@ -328,18 +328,14 @@ class Features:
 
     @property
     def kurtosis_significance(self) -> float:
-        """The kurtogram's maximum in standard deviations of its estimate for Gaussian noise.
-
-        For a complex band signal of n samples the classical kurtosis of Gaussian noise has
-        a standard deviation of 2/√n (Antoni 2006); a band at level k holds N/2^k samples.
-        Level 0 is the real record itself, whose kurtosis has a standard deviation of
-        √(24/N).
+        """How far the kurtogram's most significant band stands above Gaussian noise: the
+        largest of its bands' kurtoses less what Gaussian noise gives in that band, in
+        standard deviations of the estimate for noise of the band's length
+        (:meth:`~epicycle.signal.kurtogram.Kurtogram.significance`). The same for noise of
+        any length: the kurtogram's raw maximum over 2/√n grows as √n on noise, its edge
+        bands' kurtosis for noise being above 0 at any length.
         """
-        k = self.kurtogram
-        if k.level == 0:
-            return float(k.kmax / math.sqrt(24.0 / self.record.size))
-        n_band = self.record.size / 2.0**k.level
-        return float(k.kmax / (2.0 / math.sqrt(n_band)))
+        return float(self.kurtogram.significance(self.record.size).max())
 
 
 def max_kurtogram_level(n_samples: int, nlevel: int = 8) -> int:

@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.signal import firwin
 
 from epicycle.signal.checks import check_duration, check_fs, check_outlier_multiple
+from epicycle.signal.kurtogram_null import EDGE_BAND_BIAS
 
 __all__ = ["Kurtogram", "fast_kurtogram", "kurtogram_band_signal", "spectral_kurtosis_value"]
 
@@ -683,6 +684,42 @@ class Kurtogram:
     def band_fs_hz(self) -> float:
         """Sampling rate of :meth:`band_signal` (``fs·2**-level = 2·bw``)."""
         return 2.0 * self.bw_hz
+
+    def significance(self, n_samples: int) -> NDArray:
+        """Each band's kurtosis less what Gaussian noise gives there, in standard deviations
+        of its estimate for Gaussian noise (the grid's layout), for a record of
+        ``n_samples``.
+
+        A band at level k holds n = ``n_samples``/2^k samples of a complex signal, whose
+        kurtosis for Gaussian noise has a standard deviation of 2/√n (Antoni 2006); level 0
+        is the real record itself, √(24/N). A band clear of 0 Hz and fs/2 has a circular
+        band signal, kurtosis 0 for Gaussian noise; the lowest and highest band of each
+        level take in mirrored frequencies through their filter's skirt and have a positive
+        kurtosis for it at any length (0.18 at level 1; ``kurtogram_null.EDGE_BAND_BIAS``,
+        fitted on noise by ``benchmarks/fit_kurtogram_null.py``), which is taken off:
+        without it, the maximum of a noise record's grid grows as √n in these units.
+
+        >>> import numpy as np
+        >>> for n in (2**15, 2**18):
+        ...     kg = fast_kurtogram(np.random.default_rng(0).standard_normal(n), 1.0, nlevel=6)
+        ...     print(n, bool(kg.kmax / (2 / np.sqrt(n / 2**kg.level)) > 10),
+        ...           bool(kg.significance(n).max() < 6))
+        32768 False True
+        262144 True True
+        """
+        bias = np.zeros_like(self.grid)
+        width = {row: self.grid.shape[1] // _level_bands(level)
+                 for row, level in enumerate(self.levels)}  # fmt: skip
+        for row, w in width.items():
+            # rows deeper than the fit take the deepest fitted row of their kind (binary or
+            # ternary): the bias changes little from level to level there
+            fitted = row if row < len(EDGE_BAND_BIAS) else len(EDGE_BAND_BIAS) - 2 + row % 2
+            low, high = EDGE_BAND_BIAS[fitted]
+            bias[row, :w] = low
+            bias[row, -w:] = high
+        spread = 2.0 / np.sqrt(n_samples / 2.0**self.levels)
+        spread[0] = np.sqrt(24.0 / n_samples)
+        return (self.grid - bias) / spread[:, None]
 
     def band_signal(self, x: ArrayLike) -> NDArray:
         """Complex envelope of the selected band of ``x`` (the signal the kurtogram was built on).
