@@ -53,7 +53,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from synth.gearbox_model import CLASSES, draw_parameters, trial  # noqa: E402
 
-DAMAGED = ("correct", "stage_only", "unlocated", "wrong_gear", "missed")
+DAMAGED = ("correct", "stage_only", "unlocated", "wrong_gear", "missed", "no_verdict")
 # SNR bins (dB), upper edges open: the impulse train's SNR spans far lower than the whole's
 IMPULSE_BINS = (-np.inf, -20.0, -12.0, -6.0, 0.0, 10.0, np.inf)
 TOTAL_BINS = (-np.inf, -5.0, 0.0, 5.0, 10.0, np.inf)
@@ -130,8 +130,8 @@ def evidence_list(trials, which: str) -> str:
                  f"window kappa {p.window_concentration:.1f} floor {p.window_floor:.2f}, "
                  f"fs {p.fs_hz:g}")  # fmt: skip
         head = f"{t.record_class:14s} {t.gearset_name[:8]:8s} {t.fault_group:4s} {t.outcome:10s}"
-        lines.append(f"{head} SNR imp {t.snr_impulse_db:6.1f} dB: {truth}; "
-                     f"{t.facts['evidence'].get(t.fault_group, '')}")  # fmt: skip
+        seen = t.facts.get("refused") or t.facts["evidence"].get(t.fault_group, "")
+        lines.append(f"{head} SNR imp {t.snr_impulse_db:6.1f} dB: {truth}; {seen}")
     return "\n".join(lines) or "none"
 
 
@@ -146,7 +146,7 @@ def outcome_table(trials) -> str:
     for record_class in rows:
         chosen = [t for t in trials if t.fault_group and record_class in (t.record_class, "all")]
         count = Counter(t.outcome for t in chosen)
-        detected = len(chosen) - count["missed"]
+        detected = len(chosen) - count["missed"] - count["no_verdict"]
         cells = " ".join(f"{_percent(count[k], len(chosen)):>10s}" for k in DAMAGED)
         share = _percent(detected, len(chosen))
         lines.append(f"{record_class:15s} {len(chosen):4d} {cells} {share:>9s}")
@@ -179,13 +179,14 @@ def snr_table(trials, attribute: str, edges) -> str:
 
 
 def healthy_table(trials) -> str:
-    lines = [f"{'class':15s} {'n':>4s} {'false alarms':>13s}"]
+    lines = [f"{'class':15s} {'n':>4s} {'false alarms':>13s} {'no verdict':>11s}"]
     healthy = [t for t in trials if t.fault_group is None]
     for record_class in [*HEALTHY_CLASSES, "all"]:
         chosen = [t for t in healthy if record_class in (t.record_class, "all")]
         alarms = sum(t.outcome == "false_alarm" for t in chosen)
+        refused = sum(t.outcome == "no_verdict" for t in chosen)
         share = _percent(alarms, len(chosen))
-        lines.append(f"{record_class:15s} {len(chosen):4d} {alarms:6d} ({share} %)")
+        lines.append(f"{record_class:15s} {len(chosen):4d} {alarms:6d} ({share} %) {refused:11d}")
     return "\n".join(lines)
 
 

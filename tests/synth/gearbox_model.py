@@ -113,7 +113,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.signal
 
-from epicycle.diagnosis import diagnose, required_duration_s
+from epicycle.diagnosis import DiagnosisError, diagnose, required_duration_s
 from epicycle.gearset.timing import planet_fault_timing
 
 __all__ = [
@@ -611,7 +611,8 @@ def outcome(diagnosis, record: SyntheticRecord) -> str:
     Damaged records: ``"correct"`` (damaged, right stage and planet group), ``"stage_only"``
     (right stage, gear left open), ``"unlocated"`` (damaged, neither stage nor gear named),
     ``"wrong_gear"`` (a stage or gear named that is not the damaged one), ``"missed"`` (said
-    healthy). Healthy records: ``"healthy"`` or ``"false_alarm"``.
+    healthy). Healthy records: ``"healthy"`` or ``"false_alarm"``. A record the diagnosis
+    refuses (``DiagnosisError``) is ``"no_verdict"`` (see :func:`trial`).
     """
     if record.fault_group is None:
         return "healthy" if diagnosis.verdict == "healthy" else "false_alarm"
@@ -658,7 +659,14 @@ def trial(
     params = draw_parameters(rng, gearset, record_class, fault_group=fault_group)
     record = synthesize(params, gearset)
     x = record.x if preprocess is None else preprocess(record.x, record.fs_hz)
-    result = diagnose(x, record.fs_hz, record.gearset)
+    try:
+        result = diagnose(x, record.fs_hz, record.gearset)
+    except DiagnosisError as exc:
+        # refused (no mesh lines to stand on, a speed the lines contradict): no verdict
+        return Trial(
+            gearset.name, record_class, fault_group, record.snr_total_db, record.snr_impulse_db,
+            "no_verdict", (None, None, 0.0), params, {"refused": str(exc)},
+        )  # fmt: skip
     return Trial(
         gearset.name, record_class, fault_group, record.snr_total_db, record.snr_impulse_db,
         outcome(result, record), (result.stage, result.member, result.confidence), params,

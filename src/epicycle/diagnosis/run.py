@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import scipy.fft
+import scipy.ndimage
 from numpy.typing import ArrayLike
 
 from epicycle.diagnosis.candidates import (
@@ -28,6 +29,7 @@ from epicycle.diagnosis.result import Diagnosis, Finding
 from epicycle.errors import EpicycleError
 from epicycle.signal._long_fft import RealSpectrum
 from epicycle.signal.checks import SignalInputError, check_samples
+from epicycle.signal.spectrum import amplitude_spectrum
 from epicycle.signal.speed import speed_variation, track_speed
 from epicycle.signal.tsa import order_track, tacho_pulse_times
 
@@ -50,6 +52,15 @@ TRACKED_SIDEBANDS = 2
 SMEAR_SPEED_RANGE = SPEED_TOLERANCE
 SMEAR_LINE_GAIN = 1.5
 SPEED_BLOCK_SAMPLES = 1 << 18
+# The mesh-line checks (_check_stated_speed, _mesh_lines_absent): a line stands out when
+# the spectrum's largest bin within one of it is this many times the median of the bins
+# within MESH_FLOOR_BINS of it (a noise bin passes 4x with probability 2^-16:
+# noise_exceedance); the speed stated is checked against the mesh harmonics within
+# ±MESH_SPEED_SEARCH of it, and the lines are looked for within the tracker's reach.
+MESH_LINE_SIGNIFICANCE = 4.0
+MESH_FLOOR_BINS = 50
+MESH_SPEED_SEARCH = 0.10
+MESH_SPEED_REACH = 0.05
 
 
 class DiagnosisError(EpicycleError, ValueError):
@@ -127,6 +138,90 @@ def _without_mean(x: np.ndarray, *, in_place: bool) -> np.ndarray:
         return x - x.mean()
     x -= x.mean()
     return x
+
+
+def _mesh_harmonics_hz(gearset, fs: float) -> np.ndarray:
+    """The mesh harmonics (1…``TRACKED_MESH_HARMONICS``) of every stage below 0.45 fs, from
+    the description at the speed stated."""
+    kin = gearset.kinematics
+    return np.unique([k * kin.mesh_frequency_hz(sid) for sid in gearset.stages
+                      for k in range(1, TRACKED_MESH_HARMONICS + 1)
+                      if k * kin.mesh_frequency_hz(sid) < 0.45 * fs])  # fmt: skip
+
+
+def _standing_lines(x, fs, lines_hz, reach) -> tuple[np.ndarray, np.ndarray]:
+    """Speed factors r within ±``reach`` of the speed stated (a quarter bin of the highest
+    line apart) and how many of the lines ``r · lines_hz`` stand out of the spectrum of
+    ``x`` at each (the largest bin within one of the line ``MESH_LINE_SIGNIFICANCE``
+    times over the median of the bins within ``MESH_FLOOR_BINS``)."""
+    spectrum = amplitude_spectrum(x, fs)
+    step = spectrum.resolution_hz
+    top = round((1.0 + reach) * lines_hz.max() / step) + MESH_FLOOR_BINS + 2
+    amplitude = spectrum.amplitude[: min(top, spectrum.amplitude.size)]
+    del spectrum
+    floor = scipy.ndimage.median_filter(amplitude, size=2 * MESH_FLOOR_BINS + 1, mode="nearest")
+    peak = scipy.ndimage.maximum_filter1d(amplitude, size=3, mode="nearest")
+    standing = peak > MESH_LINE_SIGNIFICANCE * floor
+    reach_log = math.log1p(reach)
+    ratios = np.exp(np.arange(-reach_log, reach_log, 0.25 * step / lines_hz.max()))
+    where = np.rint(np.outer(ratios, lines_hz) / step).astype(np.int64)
+    inside = where < standing.size
+    counts = np.sum(standing[np.minimum(where, standing.size - 1)] & inside, axis=1)
+    return ratios, counts
+
+
+def _check_stated_speed(x: np.ndarray, fs: float, gearset, label: str) -> None:
+    """Refuse a constant-speed record whose mesh harmonics stand at a speed other than the
+    one stated: within ±``MESH_SPEED_SEARCH`` of it, half of them at least (two at least)
+    stand at a speed off it by more than the fault combs' tolerance, two more than at the
+    speed stated (the combs would be looked for where the record has none)."""
+    lines = _mesh_harmonics_hz(gearset, fs)
+    if lines.size < 2:
+        return
+    ratios, counts = _standing_lines(x, fs, lines, MESH_SPEED_SEARCH)
+    offset = np.abs(np.log(ratios))
+    at_stated = int(counts[offset <= math.log1p(SPEED_TOLERANCE)].max())
+    # the most lines, the nearest to the speed stated among equals
+    best = int(np.argmax(counts - offset / (offset.max() + 1.0)))
+    need = max(2, math.ceil(lines.size / 2))
+    if counts[best] < max(need, at_stated + 2):
+        return
+    rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    raise DiagnosisError(
+        f"{label}: the speed stated ({rpm:g} r/min) does not fit the record: "
+        f"{at_stated} of the gear set's {lines.size} mesh harmonics "
+        f"({', '.join(f'{f:.1f}' for f in lines[:4])}{', …' if lines.size > 4 else ''} Hz) "
+        f"stand out of its spectrum there (±{100 * SPEED_TOLERANCE:g} %), {counts[best]} at "
+        f"{ratios[best] * rpm:.1f} r/min ({100 * (ratios[best] - 1):+.1f} %), where the "
+        "mesh lines indicate the speed is; state that speed (--speed), or check --fs and "
+        "the gear set; no verdict"
+    )
+
+
+def _mesh_lines_absent(x: np.ndarray, fs: float, gearset, label: str) -> Finding | None:
+    """A finding saying that the record shows none of the gear set's mesh lines (harmonics
+    and their carrier sidebands) within the tracker's reach of the speed stated, at most
+    one of each standing out; None when it shows them."""
+    input_hz, orders = _mesh_line_orders(gearset, fs)
+    harmonics = _mesh_harmonics_hz(gearset, fs)
+    if not orders or harmonics.size == 0:
+        return None
+    lattice = np.unique(np.asarray(orders) * input_hz)
+    seen = [int(_standing_lines(x, fs, lines, MESH_SPEED_REACH)[1].max())
+            for lines in (harmonics, lattice)]  # fmt: skip
+    if max(seen) > 1:
+        return None
+    rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    return Finding(
+        "mesh lines",
+        f"{label}: {seen[1]} of the gear set's {lattice.size} mesh lines (harmonics and "
+        f"carrier sidebands, {lattice.min():.1f}–{lattice.max():.1f} Hz at {rpm:g} r/min, "
+        f"±{100 * MESH_SPEED_REACH:g} %) stand out of its spectrum: the record does not "
+        "show this gear set's mesh vibration (another gear set, another sensor, a wrong "
+        "--fs or no gear signal), so nothing it lacks speaks for a healthy set",
+        supports=None,
+        score=1.0,
+    )
 
 
 def _order_tracked(x, fs, tacho, pulses_per_rev, gearset, label):
@@ -316,7 +411,10 @@ def _prepared(x, fs, gearset, tacho, pulses_per_rev, label, overwrite):
         arr, fs, gearset, note = _speed_tracked(arr, fs, gearset, label)
         notes += [note] if note is not None else []
     _check_sampling(arr, fs, gearset, label=label)
-    return arr, fs, gearset, notes
+    if not notes:  # a constant speed (a tracked one is the record's own, a moving one smears)
+        _check_stated_speed(arr, fs, gearset, label)
+    absent = _mesh_lines_absent(arr, fs, gearset, label)
+    return arr, fs, gearset, notes + ([absent] if absent else [])
 
 
 def diagnose(
@@ -371,7 +469,11 @@ def diagnose(
     DiagnosisError
         For an empty, constant or non-finite record, a record too short to resolve the
         gear set's fault frequencies (the message gives the length needed), ``fs`` below
-        twice the highest mesh harmonic examined, or a tacho without enough pulses.
+        twice the highest mesh harmonic examined, or a tacho without enough pulses; for
+        a constant-speed record whose mesh harmonics stand at another speed than the one
+        stated (the message names it); and where the record shows none of the gear set's
+        mesh lines and no fault either (a healthy verdict would rest on nothing: a record
+        of noise, hum, another machine).
     """
     if isinstance(nlevel, bool) or not isinstance(nlevel, int) or nlevel < 1:
         raise DiagnosisError(
@@ -396,5 +498,11 @@ def diagnose(
     features = extract_features(arr, fs_rec, tracked_set, nlevel=nlevel, baseline=base,
                                 separation=separation)  # fmt: skip
     speed_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
-    return decide(features, tracked_set, baseline=base, speed_rpm=float(speed_rpm),
-                  preliminaries=notes)  # fmt: skip
+    result = decide(features, tracked_set, baseline=base, speed_rpm=float(speed_rpm),
+                    preliminaries=notes)  # fmt: skip
+    absent = [f for f in notes if f.step == "mesh lines"]
+    if absent and result.verdict == "healthy":
+        # no fault evidence in a record without the gear set's vibration is no evidence of
+        # health (a damaged verdict stands on its fault comb, with the finding as a caveat)
+        raise DiagnosisError(absent[0].statement + "; no verdict")
+    return result

@@ -1,0 +1,47 @@
+"""The record's mesh lines checked against the gear set at the speed stated, before a verdict."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import epicycle
+from epicycle.diagnosis import DiagnosisError, diagnose
+
+FS = 5120.0
+
+
+def _mesh_record(gearset, seconds: float = 4.0, seed: int = 0) -> np.ndarray:
+    """Every stage's first four mesh harmonics (from the description) in white noise."""
+    t = np.arange(round(seconds * FS)) / FS
+    rng = np.random.default_rng(seed)
+    x = rng.normal(0.0, 1.0, t.size)
+    for sid in gearset.stages:
+        mesh = gearset.kinematics.mesh_frequency_hz(sid)
+        for k in range(1, 5):
+            x += np.cos(2 * np.pi * k * mesh * t + rng.uniform(0, 2 * np.pi)) / k
+    return x
+
+
+@pytest.fixture(scope="module")
+def li700():
+    return epicycle.load_preset("li2017").with_operating(input_speed_rpm=700.0)
+
+
+def test_a_wrong_speed_is_refused_with_the_speed_the_mesh_lines_indicate(li700):
+    x = _mesh_record(li700)
+    for stated in (760.0, 720.0):
+        with pytest.raises(
+            DiagnosisError, match=r"speed stated \((\d+) r/min\).*at 70\d\.\d r/min"
+        ):
+            diagnose(x, FS, li700.with_operating(input_speed_rpm=stated))
+    # at the speed the lines are at, the record is diagnosed
+    assert diagnose(x, FS, li700).verdict == "healthy"
+
+
+def test_a_record_without_the_gear_sets_mesh_lines_gets_no_healthy_verdict(li700):
+    noise = np.random.default_rng(1).normal(size=round(4 * FS))
+    hum = np.sin(2 * np.pi * 50.0 * np.arange(noise.size) / FS) + 0.01 * noise
+    for x in (noise, hum):
+        with pytest.raises(DiagnosisError, match="does not show this gear set's mesh vibration"):
+            diagnose(x, FS, li700)
