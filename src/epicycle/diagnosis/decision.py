@@ -587,11 +587,17 @@ def _sideband_evidence(
             )
         )
         return SIDEBAND_CONTRADICTION
+    # (one stage's present alone, or clearly above the others', has been said above)
+    why = (
+        f"present, but no stage's stand clearly above the others' ({SIDEBAND_MARGIN_DB:g} dB)"
+        if max(own, other) >= SIDEBAND_PRESENT_DB
+        else "no clear sidebands"
+    )
     findings.append(
         Finding(
             "sidebands",
             text + change + f" (present means ≥ {SIDEBAND_PRESENT_DB:g} dB): "
-            "no clear sidebands, no evidence either way",
+            f"{why}, no evidence either way",
             supports=None,
             score=1.0,
         )

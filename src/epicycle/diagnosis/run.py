@@ -281,6 +281,17 @@ def _mesh_line_orders(gearset, fs: float) -> tuple[float, list[float]]:
     return input_hz, orders
 
 
+def _lattice_steps(gearset) -> tuple[float, ...]:
+    """The relative speed changes at which a stage's mesh lattice fits as well as at the
+    true speed (its carrier's rate over its mesh frequency: every mesh harmonic then lands
+    on a carrier sideband), of the stages where that is over twice the speed range that
+    counts as moving (a speed truly moving by a step covers 0.9 of it, folded)."""
+    kin = gearset.kinematics
+    steps = {abs(kin.members[stage.carrier].speed_hz) / kin.mesh_frequency_hz(sid)
+             for sid, stage in gearset.stages.items()}  # fmt: skip
+    return tuple(sorted(step for step in steps if step > 2.0 * SMEAR_SPEED_RANGE))
+
+
 def _concentration(x: np.ndarray, fs: float, band_hz: tuple[float, float]) -> float:
     """How much the power of ``x`` within ``band_hz`` gathers into few bins: Σp² / (Σp)² of
     its Hann-windowed power spectrum there, times the bin count (1 for flat noise, the bin
@@ -315,7 +326,8 @@ def _speed_tracked(x, fs, gearset, label):
     if not orders:
         return x, fs, gearset, None
     try:
-        moves = speed_variation(x, fs, speed_hz=input_hz, orders=orders)
+        moves = speed_variation(x, fs, speed_hz=input_hz, orders=orders,
+                                lattice_steps=_lattice_steps(gearset))  # fmt: skip
     except ValueError:
         return x, fs, gearset, None
     if moves.spread <= SMEAR_SPEED_RANGE:
