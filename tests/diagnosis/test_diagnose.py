@@ -93,8 +93,11 @@ def test_the_json_summary_has_the_documented_keys(records, gearsets):
 def test_each_step_of_the_reasoning_is_kept_as_evidence(records, gearsets):
     result = _diagnose(records, gearsets, "paper", "p2s", snr_db=0.0)
     steps = [f.step for f in result.findings]
-    assert steps == ["separation", "band", "damage", "stage", "sidebands", "member"]
-    assert "linear predictor" in result.findings[0].statement
+    # at 0 dB the ring's mesh lines sit under the noise: said first, a caveat the comb's
+    # verdict stands against
+    assert steps == ["mesh lines", "separation", "band", "damage", "stage", "sidebands", "member"]
+    assert result.findings[0].supports is None
+    assert "linear predictor" in result.findings[1].statement
     assert "21.3 ms" in result.findings[-1].statement
 
 

@@ -7,6 +7,7 @@ import pytest
 
 import epicycle
 from epicycle.diagnosis import DiagnosisError, diagnose
+from epicycle.diagnosis.run import MESH_ABSENT_HEALTHY_CONFIDENCE
 
 FS = 5120.0
 
@@ -39,9 +40,16 @@ def test_a_wrong_speed_is_refused_with_the_speed_the_mesh_lines_indicate(li700):
     assert diagnose(x, FS, li700).verdict == "healthy"
 
 
-def test_a_record_without_the_gear_sets_mesh_lines_gets_no_healthy_verdict(li700):
+def test_a_record_without_the_gear_sets_mesh_lines_is_not_confidently_healthy(li700):
     noise = np.random.default_rng(1).normal(size=round(4 * FS))
     hum = np.sin(2 * np.pi * 50.0 * np.arange(noise.size) / FS) + 0.01 * noise
     for x in (noise, hum):
-        with pytest.raises(DiagnosisError, match="does not show this gear set's mesh vibration"):
-            diagnose(x, FS, li700)
+        d = diagnose(x, FS, li700)
+        lines = next(f for f in d.findings if f.step == "mesh lines")
+        assert "does not show this gear set's mesh vibration" in lines.statement
+        assert d.verdict == "healthy" and lines.supports is False
+        assert d.confidence <= MESH_ABSENT_HEALTHY_CONFIDENCE
+    # the gear set's own lines in the same noise: no such finding, and the usual confidence
+    d = diagnose(_mesh_record(li700), FS, li700)
+    assert all(f.step != "mesh lines" for f in d.findings)
+    assert d.confidence > MESH_ABSENT_HEALTHY_CONFIDENCE

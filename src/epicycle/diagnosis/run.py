@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -61,6 +62,8 @@ MESH_LINE_SIGNIFICANCE = 4.0
 MESH_FLOOR_BINS = 50
 MESH_SPEED_SEARCH = 0.10
 MESH_SPEED_REACH = 0.05
+# A healthy verdict on a record without the gear set's mesh lines: as likely as not.
+MESH_ABSENT_HEALTHY_CONFIDENCE = 0.5
 
 
 class DiagnosisError(EpicycleError, ValueError):
@@ -149,19 +152,24 @@ def _mesh_harmonics_hz(gearset, fs: float) -> np.ndarray:
                       if k * kin.mesh_frequency_hz(sid) < 0.45 * fs])  # fmt: skip
 
 
-def _standing_lines(x, fs, lines_hz, reach) -> tuple[np.ndarray, np.ndarray]:
-    """Speed factors r within ±``reach`` of the speed stated (a quarter bin of the highest
-    line apart) and how many of the lines ``r · lines_hz`` stand out of the spectrum of
-    ``x`` at each (the largest bin within one of the line ``MESH_LINE_SIGNIFICANCE``
-    times over the median of the bins within ``MESH_FLOOR_BINS``)."""
+def _standing_bins(x, fs: float, top_hz: float) -> tuple[np.ndarray, float]:
+    """Which bins of the spectrum of ``x`` up to ``top_hz`` a line stands out at (the
+    largest bin within one of it ``MESH_LINE_SIGNIFICANCE`` times over the median of the
+    bins within ``MESH_FLOOR_BINS``), and the bin spacing."""
     spectrum = amplitude_spectrum(x, fs)
     step = spectrum.resolution_hz
-    top = round((1.0 + reach) * lines_hz.max() / step) + MESH_FLOOR_BINS + 2
+    top = round(top_hz / step) + MESH_FLOOR_BINS + 2
     amplitude = spectrum.amplitude[: min(top, spectrum.amplitude.size)]
     del spectrum
     floor = scipy.ndimage.median_filter(amplitude, size=2 * MESH_FLOOR_BINS + 1, mode="nearest")
     peak = scipy.ndimage.maximum_filter1d(amplitude, size=3, mode="nearest")
-    standing = peak > MESH_LINE_SIGNIFICANCE * floor
+    return peak > MESH_LINE_SIGNIFICANCE * floor, step
+
+
+def _standing_lines(standing, step, lines_hz, reach) -> tuple[np.ndarray, np.ndarray]:
+    """Speed factors r within ±``reach`` of the speed stated (a quarter bin of the highest
+    line apart) and how many of the lines ``r · lines_hz`` stand out at each
+    (:func:`_standing_bins`)."""
     reach_log = math.log1p(reach)
     ratios = np.exp(np.arange(-reach_log, reach_log, 0.25 * step / lines_hz.max()))
     where = np.rint(np.outer(ratios, lines_hz) / step).astype(np.int64)
@@ -170,44 +178,73 @@ def _standing_lines(x, fs, lines_hz, reach) -> tuple[np.ndarray, np.ndarray]:
     return ratios, counts
 
 
-def _check_stated_speed(x: np.ndarray, fs: float, gearset, label: str) -> None:
-    """Refuse a constant-speed record whose mesh harmonics stand at a speed other than the
-    one stated: within ±``MESH_SPEED_SEARCH`` of it, half of them at least (two at least)
-    stand at a speed off it by more than the fault combs' tolerance, two more than at the
-    speed stated (the combs would be looked for where the record has none)."""
-    lines = _mesh_harmonics_hz(gearset, fs)
-    if lines.size < 2:
+def _most_near(ratios, counts, centre: float) -> int:
+    """The most lines standing within the combs' speed tolerance of ``centre``."""
+    return int(counts[np.abs(ratios - centre) <= SPEED_TOLERANCE * centre].max())
+
+
+def _check_mesh_lines(x: np.ndarray, fs: float, gearset, label: str, *, constant: bool):
+    """The mesh-line checks of a record: a ``DiagnosisError`` when the speed stated is
+    contradicted (:func:`_check_stated_speed`, for a ``constant``-speed record), else the
+    finding of :func:`_mesh_lines_absent` or None."""
+    input_hz, orders = _mesh_line_orders(gearset, fs)
+    harmonics = _mesh_harmonics_hz(gearset, fs)
+    if harmonics.size == 0 or not orders:
+        return None
+    lattice = np.unique(np.asarray(orders) * input_hz)
+    reach = max(MESH_SPEED_SEARCH, MESH_SPEED_REACH)
+    standing, step = _standing_bins(x, fs, (1.0 + reach) * max(harmonics.max(), lattice.max()))
+    if constant:
+        _check_stated_speed(standing, step, harmonics, lattice, gearset, label)
+    return _mesh_lines_absent(standing, step, harmonics, lattice, gearset, label)
+
+
+def _check_stated_speed(standing, step, harmonics, lattice, gearset, label: str) -> None:
+    """Refuse a constant-speed record whose mesh lines stand at a speed other than the one
+    stated: within ±``MESH_SPEED_SEARCH`` of it, half of the mesh harmonics at least (two
+    at least) stand at a speed off it by more than the fault combs' tolerance, two more
+    than at the speed stated, and more of the lattice (harmonics and carrier sidebands)
+    stands there too (the combs would be looked for where the record has none)."""
+    if harmonics.size < 2:
         return
-    ratios, counts = _standing_lines(x, fs, lines, MESH_SPEED_SEARCH)
+    ratios, counts = _standing_lines(standing, step, harmonics, MESH_SPEED_SEARCH)
     offset = np.abs(np.log(ratios))
-    at_stated = int(counts[offset <= math.log1p(SPEED_TOLERANCE)].max())
+    at_stated = _most_near(ratios, counts, 1.0)
+    # a speed a whole number of a stage's lattice steps off (its carrier's rate over its
+    # mesh frequency) puts every harmonic k on the k-th carrier sideband of the true
+    # lattice: where a planetary stage's sidebands outstand its harmonics it fits as well,
+    # and says nothing against the speed stated
+    alias = np.zeros(ratios.size, dtype=bool)
+    for lattice_step in _lattice_steps(gearset, wider_than=0.0):
+        whole = np.rint((ratios - 1.0) / lattice_step)
+        alias |= (whole != 0) & (np.abs(ratios - 1.0 - whole * lattice_step) <= SPEED_TOLERANCE)
     # the most lines, the nearest to the speed stated among equals
-    best = int(np.argmax(counts - offset / (offset.max() + 1.0)))
-    need = max(2, math.ceil(lines.size / 2))
+    best = int(np.argmax(np.where(alias, -1, counts) - offset / (offset.max() + 1.0)))
+    need = max(2, math.ceil(harmonics.size / 2))
     if counts[best] < max(need, at_stated + 2):
         return
+    sidebands = _standing_lines(standing, step, lattice, MESH_SPEED_SEARCH)
+    lattice_there, lattice_stated = (_most_near(*sidebands, r) for r in (ratios[best], 1.0))
+    if lattice_there <= lattice_stated:
+        return
     rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    shown = ", ".join(f"{f:.1f}" for f in harmonics[:4]) + (", …" if harmonics.size > 4 else "")
     raise DiagnosisError(
         f"{label}: the speed stated ({rpm:g} r/min) does not fit the record: "
-        f"{at_stated} of the gear set's {lines.size} mesh harmonics "
-        f"({', '.join(f'{f:.1f}' for f in lines[:4])}{', …' if lines.size > 4 else ''} Hz) "
+        f"{at_stated} of the gear set's {harmonics.size} mesh harmonics ({shown} Hz) "
         f"stand out of its spectrum there (±{100 * SPEED_TOLERANCE:g} %), {counts[best]} at "
-        f"{ratios[best] * rpm:.1f} r/min ({100 * (ratios[best] - 1):+.1f} %), where the "
-        "mesh lines indicate the speed is; state that speed (--speed), or check --fs and "
-        "the gear set; no verdict"
+        f"{ratios[best] * rpm:.1f} r/min ({100 * (ratios[best] - 1):+.1f} %; with their "
+        f"carrier sidebands {lattice_there} of {lattice.size} lines against "
+        f"{lattice_stated}), where the mesh lines indicate the speed is; state that speed "
+        "(--speed), or check --fs and the gear set; no verdict"
     )
 
 
-def _mesh_lines_absent(x: np.ndarray, fs: float, gearset, label: str) -> Finding | None:
-    """A finding saying that the record shows none of the gear set's mesh lines (harmonics
-    and their carrier sidebands) within the tracker's reach of the speed stated, at most
-    one of each standing out; None when it shows them."""
-    input_hz, orders = _mesh_line_orders(gearset, fs)
-    harmonics = _mesh_harmonics_hz(gearset, fs)
-    if not orders or harmonics.size == 0:
-        return None
-    lattice = np.unique(np.asarray(orders) * input_hz)
-    seen = [int(_standing_lines(x, fs, lines, MESH_SPEED_REACH)[1].max())
+def _mesh_lines_absent(standing, step, harmonics, lattice, gearset, label: str):
+    """A finding saying that the record shows none of the gear set's mesh lines (at most
+    one harmonic and one line of the lattice stand out within the tracker's reach of the
+    speed stated); None when it shows them."""
+    seen = [int(_standing_lines(standing, step, lines, MESH_SPEED_REACH)[1].max())
             for lines in (harmonics, lattice)]  # fmt: skip
     if max(seen) > 1:
         return None
@@ -218,7 +255,7 @@ def _mesh_lines_absent(x: np.ndarray, fs: float, gearset, label: str) -> Finding
         f"carrier sidebands, {lattice.min():.1f}–{lattice.max():.1f} Hz at {rpm:g} r/min, "
         f"±{100 * MESH_SPEED_REACH:g} %) stand out of its spectrum: the record does not "
         "show this gear set's mesh vibration (another gear set, another sensor, a wrong "
-        "--fs or no gear signal), so nothing it lacks speaks for a healthy set",
+        "--fs, no gear signal, or one buried in noise)",
         supports=None,
         score=1.0,
     )
@@ -281,15 +318,16 @@ def _mesh_line_orders(gearset, fs: float) -> tuple[float, list[float]]:
     return input_hz, orders
 
 
-def _lattice_steps(gearset) -> tuple[float, ...]:
+def _lattice_steps(gearset, wider_than: float = 2.0 * SMEAR_SPEED_RANGE) -> tuple[float, ...]:
     """The relative speed changes at which a stage's mesh lattice fits as well as at the
     true speed (its carrier's rate over its mesh frequency: every mesh harmonic then lands
-    on a carrier sideband), of the stages where that is over twice the speed range that
-    counts as moving (a speed truly moving by a step covers 0.9 of it, folded)."""
+    on a carrier sideband), of the stages where that is over ``wider_than`` (by default
+    twice the speed range that counts as moving: a speed truly moving by a step covers 0.9
+    of it, folded)."""
     kin = gearset.kinematics
     steps = {abs(kin.members[stage.carrier].speed_hz) / kin.mesh_frequency_hz(sid)
              for sid, stage in gearset.stages.items()}  # fmt: skip
-    return tuple(sorted(step for step in steps if step > 2.0 * SMEAR_SPEED_RANGE))
+    return tuple(sorted(step for step in steps if step > wider_than))
 
 
 def _concentration(x: np.ndarray, fs: float, band_hz: tuple[float, float]) -> float:
@@ -423,9 +461,9 @@ def _prepared(x, fs, gearset, tacho, pulses_per_rev, label, overwrite):
         arr, fs, gearset, note = _speed_tracked(arr, fs, gearset, label)
         notes += [note] if note is not None else []
     _check_sampling(arr, fs, gearset, label=label)
-    if not notes:  # a constant speed (a tracked one is the record's own, a moving one smears)
-        _check_stated_speed(arr, fs, gearset, label)
-    absent = _mesh_lines_absent(arr, fs, gearset, label)
+    # a speed not seen to move is checked (a tracked one is the record's own, a moving one
+    # smears the lines)
+    absent = _check_mesh_lines(arr, fs, gearset, label, constant=not notes)
     return arr, fs, gearset, notes + ([absent] if absent else [])
 
 
@@ -483,9 +521,10 @@ def diagnose(
         gear set's fault frequencies (the message gives the length needed), ``fs`` below
         twice the highest mesh harmonic examined, or a tacho without enough pulses; for
         a constant-speed record whose mesh harmonics stand at another speed than the one
-        stated (the message names it); and where the record shows none of the gear set's
-        mesh lines and no fault either (a healthy verdict would rest on nothing: a record
-        of noise, hum, another machine).
+        stated (the message names it). A record that shows none of the gear set's mesh
+        lines (noise, hum, another machine) is diagnosed, but a healthy verdict then rests
+        on nothing: a finding says so and its confidence is held at
+        ``MESH_ABSENT_HEALTHY_CONFIDENCE``.
     """
     if isinstance(nlevel, bool) or not isinstance(nlevel, int) or nlevel < 1:
         raise DiagnosisError(
@@ -512,9 +551,18 @@ def diagnose(
     speed_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
     result = decide(features, tracked_set, baseline=base, speed_rpm=float(speed_rpm),
                     preliminaries=notes)  # fmt: skip
-    absent = [f for f in notes if f.step == "mesh lines"]
-    if absent and result.verdict == "healthy":
+    if result.verdict == "healthy" and any(f.step == "mesh lines" for f in notes):
         # no fault evidence in a record without the gear set's vibration is no evidence of
-        # health (a damaged verdict stands on its fault comb, with the finding as a caveat)
-        raise DiagnosisError(absent[0].statement + "; no verdict")
+        # health: the finding speaks against the verdict and holds its confidence (a
+        # damaged verdict stands on its fault comb, with the finding as a caveat)
+        findings = tuple(
+            dataclasses.replace(f, supports=False, score=MESH_ABSENT_HEALTHY_CONFIDENCE,
+                                statement=f.statement + ": the healthy verdict rests on "
+                                "nothing, and its confidence is held at "
+                                f"{MESH_ABSENT_HEALTHY_CONFIDENCE:g} at most")
+            if f.step == "mesh lines" else f
+            for f in result.findings
+        )  # fmt: skip
+        confidence = min(result.confidence, MESH_ABSENT_HEALTHY_CONFIDENCE)
+        result = dataclasses.replace(result, findings=findings, confidence=confidence)
     return result
