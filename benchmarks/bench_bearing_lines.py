@@ -3,7 +3,7 @@ from the noise and the gears (docs/drivetrain.md, section 5, "Lines in the raw s
 
     PYTHONPATH=src python benchmarks/bench_bearing_lines.py
         [--specs bearing_inner:pl_1:width=3mm,...] [--separation raw|lp|tsa] [--harmonics 12]
-        [--snr 0] [--seed 1]
+        [--snr 0] [--seed 1] [--planet-bearing-damping '3.6e4 N*s/m']
 
 A bearing's strikes, a quasi-static unloading repeating at f_d (BPFO, BPFI, 2 x BSF), put
 their power at low frequency into lines k f_d with the modulation rates' sidebands
@@ -76,8 +76,12 @@ def main() -> None:
     parser.add_argument("--harmonics", type=int, default=12)
     parser.add_argument("--snr", type=float, default=0.0, help="dB against the whole signal")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--planet-bearing-damping",
+        help="e.g. '3.6e4 N*s/m' (default: the estimated bodies' undamped planet bearings)",
+    )
     args = parser.parse_args()
-    gs = grc750_estimated()
+    gs = grc750_estimated(planet_bearing_damping=args.planet_bearing_damping)
     carrier_hz = abs(gs.kinematics.members[gs.stages["1"].carrier].speed_hz)
     natural_hz = np.asarray(epicycle.modes(epicycle.GearSetModel(gs)).frequencies_hz)
     by_member = {c.member: c for c in candidates(gs)}
