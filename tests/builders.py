@@ -452,13 +452,19 @@ def rig_with_motor_bearing(**options: Any) -> dict[str, Any]:
     return description
 
 
+def _damping(value: str | None) -> str:
+    return "" if value is None else f', damping = "{value}"'
+
+
 def grc750_estimated_toml(
     planet_bearing_stiffness: str = GRC750_PLANET_BEARING_STIFFNESS,
     planet_bearing_damping: str | None = None,
+    support_damping: str | None = None,
 ) -> str:
     """The grc750 preset's text with :data:`GRC750_ESTIMATES` entered, so that the
-    dynamics can run it (the planet bearings undamped unless ``planet_bearing_damping``: no
-    published damping of them was found, docs/drivetrain.md, section 6)."""
+    dynamics can run it (the planet bearings undamped unless ``planet_bearing_damping``, the
+    other members' bearings unless ``support_damping``: no published damping of them was
+    found, docs/drivetrain.md, section 6)."""
     from importlib.resources import files
 
     text = (files("epicycle.gearset") / "presets" / "grc750.toml").read_text(encoding="utf-8")
@@ -470,10 +476,9 @@ def grc750_estimated_toml(
         if line.strip() in GRC750_ESTIMATES:
             lines.append(GRC750_ESTIMATES[line.strip()])
             if line.strip().startswith("[members."):
-                lines.append('bearing = { stiffness = "1e9 N/m" }')
+                lines.append(f'bearing = {{ stiffness = "1e9 N/m"{_damping(support_damping)} }}')
             if line.strip() == "[stages.1.planet]":
-                damping = "" if planet_bearing_damping is None else (
-                    f', damping = "{planet_bearing_damping}"')  # fmt: skip
+                damping = _damping(planet_bearing_damping)
                 lines.append(f'bearing = {{ stiffness = "{planet_bearing_stiffness}"{damping} }}')
     lines += ["", "[materials.steel]", 'youngs_modulus = "206 GPa"', "poisson_ratio = 0.3"]
     return "\n".join(lines) + "\n"
