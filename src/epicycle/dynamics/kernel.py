@@ -1,10 +1,11 @@
 """The compiled time-stepping kernel (Numba): Newmark steps with explicit mesh stiffness.
 
 The scheme is Newmark's method (γ = ½) in predictor form, with the damping force taken
-at the end-of-step velocity and each mesh stiffness averaged over the step around the
-instant it is applied (so that a tooth pair entering or leaving contact mid-step
-delivers the right impulse and the scheme stays second-order accurate through the
-jumps):
+at the end-of-step velocity and each mesh stiffness averaged over the steps either side
+of the instant it is applied, with the scheme's own weight (the hat of
+:func:`~epicycle.stiffness.kernel.window_stiffness`: so that a tooth pair entering or
+leaving contact mid-step delivers the right impulse at the right instant, wherever in
+the step it falls, and the scheme stays second-order accurate through the jumps):
 
     q̃ = q + h v + h²/2 a,   v½ = v + h/2 a
     (M + h/2 C + β h² K̂) a⁺ = F − K(t⁺) q̃ − C v½ + β h² K̂ a
@@ -68,8 +69,9 @@ def _mesh_stiffness(
     t0, h, first, times, k_block, pitch, period, table_of, u_lo, du, npts, tables,
     dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple,
 ):  # fmt: skip
-    """k_block[g, s] = k_g averaged over the step of width h around step first + s (at
-    t0 + (first + s)·h), for s < times.size and every mesh (``times`` is filled)."""
+    """k_block[g, s] = k_g averaged as the scheme takes it around step first + s (at
+    t0 + (first + s)·h: weighted by the hat over the steps either side), for
+    s < times.size and every mesh (``times`` is filled)."""
     for s in range(times.size):
         t = t0 + (first + s) * h
         # A slow speed ripple ε sin(2π f t) advances the gears' angles, and so the mesh

@@ -89,7 +89,7 @@ def run_solve_ivp(model, t0, n_out, fs_hz, q0, v0, method, rtol, atol, progress,
     samples = np.arange(n_out) * 2 * substeps
     q, v = y[samples, :n], y[samples, n:]
     # as in the kernel, a mesh force takes the stiffness averaged over one step
-    k_samples = model.plan.evaluate(t_eval[samples], window_s=interval).T
+    k_samples = model.plan.evaluate(t_eval[samples], step_s=interval).T
     forces = (q @ g.T) * k_samples + (v @ g.T) * model.mesh_damping
     if fir.size == 1:
         elastic = ((q @ g.T) * model.plan.evaluate(t_eval[samples]).T) @ g

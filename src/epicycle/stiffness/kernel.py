@@ -74,20 +74,37 @@ def _lookup(tables, tab, lo, inv_step, last, local):
     return tables[tab, k0] * (1.0 - frac) + tables[tab, k0 + 1] * frac
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _hat_piece(x0, x1, centre, inv_w, k0, k1):
+    """∫ hat · k over [x0, x1], a piece on one side of the hat's apex at ``centre`` (the
+    hat (1 − |x − centre|/w)/w, k linear from k0 at x0 to k1 at x1): exact, since both
+    factors are linear there."""
+    w0 = (1.0 - abs(x0 - centre) * inv_w) * inv_w
+    w1 = (1.0 - abs(x1 - centre) * inv_w) * inv_w
+    return (x1 - x0) / 6.0 * (2.0 * w0 * k0 + w0 * k1 + w1 * k0 + 2.0 * w1 * k1)
+
+
 @njit(cache=True, nogil=True)
 def window_stiffness(
-    times, width, same, out, pitch, period, table_of, u_lo, du, npts, tables,
+    times, step, same, out, pitch, period, table_of, u_lo, du, npts, tables,
     dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table,
 ):  # fmt: skip
-    """out[i, n] = mean of k_g of instance i over [t − width/2, t + width/2], t = times[n].
+    """out[i, n] = k_g of instance i averaged as the Newmark schemes take it at t =
+    times[n]: weighted by the hat (h − |s|)/h² over [t − h, t + h], h = ``step``.
 
-    A time-stepping scheme that applies the stiffness at t for a step of that width
-    then delivers the right impulse even when a tooth pair enters or leaves contact
-    within the step, which keeps it second-order accurate through the jumps. Inside a
-    pair's contact the table is linear between nodes and the window mean is the value at
-    t (to O(width²)); only a window that reaches past the start or end of contact is
-    integrated, over the part in contact. An instance with ``same[i] < i`` has the same
-    k_g(t) as instance ``same[i]`` and is copied from it.
+    Why the hat: for the schemes with γ = ½ (central differences, Fox–Goodwin) the
+    exact motion of a driven mass has q(t + h) − 2 q(t) + q(t − h) = h² ∫ hat · q̈, so
+    a force averaged with the hat gives a stiffness jump its impulse and its first
+    moment (when it acts) exactly, wherever within a step the jump falls. A plain mean
+    over [t − h/2, t + h/2] gets the impulse but leaves a force doublet of up to h²/8 per
+    unit jump that depends on the fraction φ of the step at which the jump falls; φ
+    repeats whenever a whole number of mesh periods is a whole number of steps, so that
+    error made spurious lines on that grid (docs/drivetrain.md: the rig's 5 Hz grid,
+    475 Hz against 46 080 Hz). Inside a pair's contact the table is linear between
+    nodes and the average is the value at t (to O(h²)); only a window that reaches past
+    the start or end of contact is integrated, over the part in contact, exactly for k
+    linear on each side of t. An instance with ``same[i] < i`` has the same k_g(t) as
+    instance ``same[i]`` and is copied from it.
 
     The integrator asks for a block of steps at a time: with the instances in the outer
     loop, the inner loop over the times is short and independent from one time to the
@@ -99,29 +116,28 @@ def window_stiffness(
             continue
         # divisions are the slow part of this loop: three per instance
         inv_period = 1.0 / period[i]
-        w = width * inv_period
-        half = 0.5 * w
+        w = step * inv_period  # the hat's half-width, in mesh periods
         h = table_of[i]
         lo = u_lo[h]
-        step = du[h]
-        inv_step = 1.0 / step
+        table_step = du[h]
+        inv_step = 1.0 / table_step
         last = npts[h] - 1
-        hi = lo + step * last
+        hi = lo + table_step * last
         inv_w = 1.0 / w
         for n in range(times.size):
             u = (times[n] - pitch[i]) * inv_period
-            passage = np.int64(math.ceil(u - half - hi))
+            passage = np.int64(math.ceil(u - w - hi))
             total = 0.0
             while True:
                 local = u - passage
-                if local + half < lo:
+                if local + w < lo:
                     break
                 tab = h
                 for j in range(dmg_ptr[i], dmg_ptr[i + 1]):
                     if (passage - dmg_zero[j]) % dmg_teeth[j] == dmg_tooth[j]:
                         tab = dmg_table[j]
-                a = local - half
-                b = local + half
+                a = local - w
+                b = local + w
                 if a >= lo and b <= hi:
                     total += _lookup(tables, tab, lo, inv_step, last, local)
                 else:
@@ -130,18 +146,24 @@ def window_stiffness(
                     if b > a:
                         ka = _lookup(tables, tab, lo, inv_step, last, a)
                         kb = _lookup(tables, tab, lo, inv_step, last, b)
-                        total += (b - a) * 0.5 * (ka + kb) * inv_w
+                        if a < local < b:  # the apex inside the contact: two pieces
+                            kc = _lookup(tables, tab, lo, inv_step, last, local)
+                            total += _hat_piece(a, local, local, inv_w, ka, kc)
+                            total += _hat_piece(local, b, local, inv_w, kc, kb)
+                        else:
+                            total += _hat_piece(a, b, local, inv_w, ka, kb)
                 passage += 1
             out[i, n] = total
 
 
 @njit(cache=True, nogil=True)
 def evaluate_window(
-    t, width, pitch, period, table_of, u_lo, du, npts, tables,
+    t, step, pitch, period, table_of, u_lo, du, npts, tables,
     dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table,
 ):  # fmt: skip
-    """Window means of k_g (width ``width``) of every instance at every time."""
+    """k_g of every instance at every time averaged over a step of ``step`` as the
+    compiled schemes take it (see :func:`window_stiffness`)."""
     out = np.empty((pitch.size, t.size))
-    window_stiffness(t, width, np.arange(pitch.size), out, pitch, period, table_of, u_lo, du,
+    window_stiffness(t, step, np.arange(pitch.size), out, pitch, period, table_of, u_lo, du,
                      npts, tables, dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table)  # fmt: skip
     return out

@@ -460,16 +460,18 @@ class StiffnessPlan:
         )  # fmt: skip
 
     def evaluate(
-        self, time_s: NDArray[np.float64], window_s: float | None = None
+        self, time_s: NDArray[np.float64], step_s: float | None = None
     ) -> NDArray[np.float64]:
         """k_g(t) of every instance (rows in the order of :attr:`instances`); with
-        ``window_s`` its mean over [t − window/2, t + window/2] instead."""
+        ``step_s`` (h) its average over the step as the compiled schemes take it, weighted
+        by the hat (h − |s|)/h² over [t − h, t + h]
+        (:func:`~epicycle.stiffness.kernel.window_stiffness`)."""
         from epicycle.stiffness.kernel import evaluate, evaluate_window
 
         t = np.ascontiguousarray(time_s, dtype=float)
-        if window_s is None:
+        if step_s is None:
             return evaluate(t, *self.kernel_arrays)
-        return evaluate_window(t, float(window_s), *self.kernel_arrays)
+        return evaluate_window(t, float(step_s), *self.kernel_arrays)
 
 
 def stiffness_plan(
