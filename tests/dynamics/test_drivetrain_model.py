@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.signal
 
 from epicycle.dynamics import GearSetModel, modes, simulate
 from epicycle.dynamics.static import rigid_body_mode
@@ -139,3 +140,35 @@ def test_a_tooth_fault_on_a_fixed_axis_gear_changes_its_mesh_once_per_revolution
     # the planetary meshes do not see it
     others = [i for i, n in enumerate(model.mesh_names) if n != "m1-w1_1"]
     assert np.array_equal(model.plan.evaluate(t)[others], healthy.plan.evaluate(t)[others])
+
+
+def test_a_healthy_record_has_no_lines_on_the_grid_where_the_steps_meet_the_mesh(rig):
+    # The rig's pair meshes at 475 Hz and the default step is 1/46 080 s, so a tooth pair
+    # enters at the same fraction of a step every 95 mesh periods (0.2 s): an error that
+    # depends on that fraction repeats at 5 Hz and makes lines on a 5 Hz grid
+    # (docs/drivetrain.md). The step average of the mesh stiffness gives each entry its
+    # impulse and instant wherever in the step it falls: the envelope's 25 and 45 Hz lines
+    # (45 Hz is 0.5 % from planet p's 5th fault harmonic) stand 100 dB and more under the
+    # meshes' 95 Hz beat (74 and 83 dB with a plain mean over the step), the 470 Hz line
+    # 87 dB under the 475 Hz mesh (71 dB). (The grid's 5 Hz line itself stays, 52 dB under:
+    # what the scheme does with the 15 kHz mesh modes at each entry, see docs/dynamics.md.)
+    response = simulate(rig, 1.0)
+    assert response.solver["step_s"] == pytest.approx(1.0 / 46080.0)
+    x = response.channel("housing_acc")
+    x = x - x.mean()
+    window = np.hanning(x.size)
+    freqs = np.fft.rfftfreq(x.size, 1.0 / response.fs_hz)
+    spectrum = np.abs(np.fft.rfft(x * window)) ** 2
+    envelope = np.abs(scipy.signal.hilbert(x)) ** 2
+    envelope_spectrum = np.abs(np.fft.rfft((envelope - envelope.mean()) * window)) ** 2
+
+    def db(power, f, reference_hz):
+        return 10.0 * math.log10(
+            power[np.argmin(abs(freqs - f))] / power[np.argmin(abs(freqs - reference_hz))]
+        )
+
+    beat = rig.kinematics.meshes["m1-w1"].mesh_hz - 2 * rig.kinematics.meshes["s-p"].mesh_hz
+    assert beat == pytest.approx(95.0)
+    for line in (25.0, 45.0):
+        assert db(envelope_spectrum, line, beat) < -95.0, line
+    assert db(spectrum, 470.0, rig.kinematics.meshes["m1-w1"].mesh_hz) < -80.0

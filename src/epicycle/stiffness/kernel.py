@@ -13,7 +13,13 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["evaluate", "evaluate_window", "instance_stiffness", "window_stiffness"]
+__all__ = [
+    "SHARPENING",
+    "evaluate",
+    "evaluate_window",
+    "instance_stiffness",
+    "window_stiffness",
+]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -74,14 +80,29 @@ def _lookup(tables, tab, lo, inv_step, last, local):
     return tables[tab, k0] * (1.0 - frac) + tables[tab, k0 + 1] * frac
 
 
+#: The step average's weight (h² of it) on the second differences of the hat averages:
+#: it makes the average's second moment h²/12, a plain mean's (see
+#: :func:`window_stiffness`).
+SHARPENING = 1.0 / 24.0
+#: The step average's weight at −2, −1, 0, 1, 2 steps from its centre (times 1/h): the hat
+#: less SHARPENING times its second difference.
+_KNOTS = (0.0, -SHARPENING, 1.0 + 2.0 * SHARPENING, -SHARPENING, 0.0)
+
+
 @njit(cache=True, nogil=True, inline="always")
-def _hat_piece(x0, x1, centre, inv_w, k0, k1):
-    """∫ hat · k over [x0, x1], a piece on one side of the hat's apex at ``centre`` (the
-    hat (1 − |x − centre|/w)/w, k linear from k0 at x0 to k1 at x1): exact, since both
-    factors are linear there."""
-    w0 = (1.0 - abs(x0 - centre) * inv_w) * inv_w
-    w1 = (1.0 - abs(x1 - centre) * inv_w) * inv_w
+def _linear_product(x0, x1, w0, w1, k0, k1):
+    """∫ w·k over [x0, x1] for w and k both linear there (w0, k0 at x0; w1, k1 at x1)."""
     return (x1 - x0) / 6.0 * (2.0 * w0 * k0 + w0 * k1 + w1 * k0 + 2.0 * w1 * k1)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _weight(x, centre, inv_w):
+    """The step average's weight at ``x`` (mesh periods) for a step of w periods: linear
+    between the knots of :data:`_KNOTS`, zero beyond two steps."""
+    y = (x - centre) * inv_w + 2.0
+    j = min(int(y), 3)  # y is in [0, 4]: int() is floor there
+    frac = y - j
+    return (_KNOTS[j] * (1.0 - frac) + _KNOTS[j + 1] * frac) * inv_w
 
 
 @njit(cache=True, nogil=True)
@@ -89,22 +110,31 @@ def window_stiffness(
     times, step, same, out, pitch, period, table_of, u_lo, du, npts, tables,
     dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table,
 ):  # fmt: skip
-    """out[i, n] = k_g of instance i averaged as the Newmark schemes take it at t =
-    times[n]: weighted by the hat (h − |s|)/h² over [t − h, t + h], h = ``step``.
+    """out[i, n] = k_g of instance i averaged over the steps around t = times[n] as the
+    Newmark schemes take it: weighted by ψ(s) = hat(s) − c·[hat(s − h) − 2 hat(s) +
+    hat(s + h)], hat(s) = (h − |s|)/h² on [−h, h], h = ``step``, c = :data:`SHARPENING`
+    (ψ is zero beyond two steps).
 
     Why the hat: for the schemes with γ = ½ (central differences, Fox–Goodwin) the
-    exact motion of a driven mass has q(t + h) − 2 q(t) + q(t − h) = h² ∫ hat · q̈, so
-    a force averaged with the hat gives a stiffness jump its impulse and its first
-    moment (when it acts) exactly, wherever within a step the jump falls. A plain mean
-    over [t − h/2, t + h/2] gets the impulse but leaves a force doublet of up to h²/8 per
-    unit jump that depends on the fraction φ of the step at which the jump falls; φ
-    repeats whenever a whole number of mesh periods is a whole number of steps, so that
-    error made spurious lines on that grid (docs/drivetrain.md: the rig's 5 Hz grid,
-    475 Hz against 46 080 Hz). Inside a pair's contact the table is linear between
-    nodes and the average is the value at t (to O(h²)); only a window that reaches past
-    the start or end of contact is integrated, over the part in contact, exactly for k
-    linear on each side of t. An instance with ``same[i] < i`` has the same k_g(t) as
-    instance ``same[i]`` and is copied from it.
+    exact motion of a driven mass has q(t + h) − 2 q(t) + q(t − h) = h² ∫ hat · q̈, and
+    the hat's copies one step apart sum to one and their first moments to the time, so
+    a stiffness jump averaged with it (or with ψ, which has the same two properties)
+    has its impulse and its first moment (when it acts) exactly, wherever within a step
+    it falls. A plain mean over [t − h/2, t + h/2] gets the impulse but leaves a force
+    doublet of up to h²/8 per unit jump that depends on the fraction φ of the step at
+    which the jump falls; φ repeats whenever a whole number of mesh periods is a whole
+    number of steps, so that error made spurious lines on that grid (docs/drivetrain.md:
+    the rig's 5 Hz grid, 475 Hz against 46 080 Hz). The sharpening by c = 1/24 brings
+    ψ's second moment back to the plain mean's h²/12 (the hat's is h²/6), a smoothing
+    of the jump that does not depend on φ and at which li2017's filtered accelerations
+    are as close to Radau's as with the plain mean (with the hat alone they were 1.5
+    times further; docs/dynamics.md).
+
+    Inside a pair's contact the table is linear between nodes and the average is the
+    value at t (to O(h²)); only a window that reaches past the start or end of contact
+    is integrated, over the part in contact, exactly for k linear between the window's
+    knots. An instance with ``same[i] < i`` has the same k_g(t) as instance ``same[i]``
+    and is copied from it.
 
     The integrator asks for a block of steps at a time: with the instances in the outer
     loop, the inner loop over the times is short and independent from one time to the
@@ -116,7 +146,8 @@ def window_stiffness(
             continue
         # divisions are the slow part of this loop: three per instance
         inv_period = 1.0 / period[i]
-        w = step * inv_period  # the hat's half-width, in mesh periods
+        w = step * inv_period  # a step, in mesh periods
+        reach = 2.0 * w
         h = table_of[i]
         lo = u_lo[h]
         table_step = du[h]
@@ -126,32 +157,29 @@ def window_stiffness(
         inv_w = 1.0 / w
         for n in range(times.size):
             u = (times[n] - pitch[i]) * inv_period
-            passage = np.int64(math.ceil(u - w - hi))
+            passage = np.int64(math.ceil(u - reach - hi))
             total = 0.0
             while True:
                 local = u - passage
-                if local + w < lo:
+                if local + reach < lo:
                     break
                 tab = h
                 for j in range(dmg_ptr[i], dmg_ptr[i + 1]):
                     if (passage - dmg_zero[j]) % dmg_teeth[j] == dmg_tooth[j]:
                         tab = dmg_table[j]
-                a = local - w
-                b = local + w
-                if a >= lo and b <= hi:
+                if local - reach >= lo and local + reach <= hi:
                     total += _lookup(tables, tab, lo, inv_step, last, local)
                 else:
-                    a = max(a, lo)
-                    b = min(b, hi)
-                    if b > a:
-                        ka = _lookup(tables, tab, lo, inv_step, last, a)
-                        kb = _lookup(tables, tab, lo, inv_step, last, b)
-                        if a < local < b:  # the apex inside the contact: two pieces
-                            kc = _lookup(tables, tab, lo, inv_step, last, local)
-                            total += _hat_piece(a, local, local, inv_w, ka, kc)
-                            total += _hat_piece(local, b, local, inv_w, kc, kb)
-                        else:
-                            total += _hat_piece(a, b, local, inv_w, ka, kb)
+                    # the four pieces between the knots, clipped to the contact
+                    for piece in range(-2, 2):
+                        a = max(local + piece * w, lo)
+                        b = min(local + (piece + 1) * w, hi)
+                        if b > a:
+                            total += _linear_product(
+                                a, b, _weight(a, local, inv_w), _weight(b, local, inv_w),
+                                _lookup(tables, tab, lo, inv_step, last, a),
+                                _lookup(tables, tab, lo, inv_step, last, b),
+                            )  # fmt: skip
                 passage += 1
             out[i, n] = total
 
