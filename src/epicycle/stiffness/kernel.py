@@ -95,16 +95,6 @@ def _linear_product(x0, x1, w0, w1, k0, k1):
     return (x1 - x0) / 6.0 * (2.0 * w0 * k0 + w0 * k1 + w1 * k0 + 2.0 * w1 * k1)
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _weight(x, centre, inv_w):
-    """The step average's weight at ``x`` (mesh periods) for a step of w periods: linear
-    between the knots of :data:`_KNOTS`, zero beyond two steps."""
-    y = (x - centre) * inv_w + 2.0
-    j = min(int(y), 3)  # y is in [0, 4]: int() is floor there
-    frac = y - j
-    return (_KNOTS[j] * (1.0 - frac) + _KNOTS[j + 1] * frac) * inv_w
-
-
 @njit(cache=True, nogil=True)
 def window_stiffness(
     times, step, same, out, pitch, period, table_of, u_lo, du, npts, tables,
@@ -170,16 +160,26 @@ def window_stiffness(
                 if local - reach >= lo and local + reach <= hi:
                     total += _lookup(tables, tab, lo, inv_step, last, local)
                 else:
-                    # the four pieces between the knots, clipped to the contact
-                    for piece in range(-2, 2):
-                        a = max(local + piece * w, lo)
-                        b = min(local + (piece + 1) * w, hi)
+                    # the four pieces between the knots, clipped to the contact; where
+                    # a piece ends at a knot the next one starts, its lookup is reused
+                    x0 = local - reach
+                    k0 = -1.0  # no lookup at x0 yet
+                    for piece in range(4):
+                        x1 = x0 + w
+                        a = max(x0, lo)
+                        b = min(x1, hi)
                         if b > a:
-                            total += _linear_product(
-                                a, b, _weight(a, local, inv_w), _weight(b, local, inv_w),
-                                _lookup(tables, tab, lo, inv_step, last, a),
-                                _lookup(tables, tab, lo, inv_step, last, b),
-                            )  # fmt: skip
+                            # the weight is linear from the knot at x0 to the one at x1
+                            w0, w1 = _KNOTS[piece] * inv_w, _KNOTS[piece + 1] * inv_w
+                            wa = w0 + (w1 - w0) * (a - x0) * inv_w
+                            wb = w0 + (w1 - w0) * (b - x0) * inv_w
+                            ka = k0 if a == x0 and k0 >= 0.0 else _lookup(
+                                tables, tab, lo, inv_step, last, a)  # fmt: skip
+                            k0 = _lookup(tables, tab, lo, inv_step, last, b)
+                            total += _linear_product(a, b, wa, wb, ka, k0)
+                            if b < x1:
+                                k0 = -1.0
+                        x0 = x1
                 passage += 1
             out[i, n] = total
 
