@@ -2,9 +2,10 @@
 the integrator (docs/dynamics.md, "Agreement with solve_ivp"; docs/drivetrain.md, the
 rig's step lines).
 
-(a) healthy li2017, 10 ms after 5 ms settling, against Radau (rtol 1e-9): the rotations of
-    the ring, carrier and s2 and of the held s1, p1_1.x, the mesh force s1-p1_1 and the
-    filtered rotational accelerations of the ring, carrier and s2;
+(a) healthy li2017, 10 ms after 5 ms settling, against Radau (rtol 1e-9), Fox–Goodwin and
+    central differences at their default steps: the rotations of the ring, carrier and s2
+    and of the held s1, p1_1.x, the mesh force s1-p1_1 and the filtered rotational
+    accelerations of the ring, carrier and s2;
 (b) li2017 with a missing tooth on p1_1, 0.1 s after 20 ms, and (c) the healthy rig drivetrain
     of tests/builders.py, 0.2 s after 50 ms, against central differences at an eighth of
     their step in double precision, on the default channels.
@@ -54,13 +55,14 @@ def main() -> None:
     if not args.skip_radau:
         model = GearSetModel(li2017)
         radau = simulate(li2017, 0.01, model=model, settle_s=0.005, method="Radau", rtol=1e-9)
-        ours = simulate(li2017, 0.01, model=model, settle_s=0.005)
         channels = ("disp:r.theta", "disp:c.theta", "disp:s2.theta", "disp:s1.theta",
                     "disp:p1_1.x", "mesh_force:s1-p1_1", "rot_acc:r", "rot_acc:c",
                     "rot_acc:s2")  # fmt: skip
-        cells = ", ".join(f"{c} {rms_rel(radau.channel(c), ours.channel(c)):.3%}"
-                          for c in channels)  # fmt: skip
-        print(f"(a) healthy li2017 against Radau: {cells}", flush=True)
+        for method in ("fox-goodwin", "explicit"):
+            ours = simulate(li2017, 0.01, model=model, settle_s=0.005, method=method)
+            cells = ", ".join(f"{c} {rms_rel(radau.channel(c), ours.channel(c)):.3%}"
+                              for c in channels)  # fmt: skip
+            print(f"(a) healthy li2017, {method}, against Radau: {cells}", flush=True)
     model = GearSetModel(li2017, [parse_fault("missing_tooth:p1_1", li2017)])
     against_converged("b", li2017, model, 0.1, 0.02, ("rot_acc:r", "rot_acc:c"))
     rig = build(rig_drivetrain())

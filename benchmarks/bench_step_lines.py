@@ -1,9 +1,11 @@
 """The healthy rig's lines on a 5 Hz grid (45 Hz among them, 0.5 % from planet p's 5th fault
-harmonic) come from the integrator's fixed step, not from the gear set: the mesh stiffness is
-taken explicitly at each step, so a tooth pair's entry or exit is felt at the next step, and
-that timing error repeats when a whole number of mesh periods is a whole number of steps,
-at gcd(f_mesh, 1/h) (475 Hz and 46 080 Hz: every 0.2 s, 5 Hz). The lines fall with the step
-(docs/drivetrain.md, section 5).
+harmonic) come from the integrator's fixed step, not from the gear set: a tooth pair's entry
+or exit falls at a fraction of a step that repeats when a whole number of mesh periods is a
+whole number of steps, at gcd(f_mesh, 1/h) (475 Hz and 46 080 Hz: every 0.2 s, 5 Hz), and any
+error of the scheme that depends on that fraction repeats with it. A plain mean of the mesh
+stiffness over each step made such an error (a force doublet); the scheme's own weight, now
+used, does not, and the lines at 10–85 Hz fall 5–37 dB; the 5 Hz fundamental stays
+(docs/drivetrain.md, section 5; docs/dynamics.md, "The step average").
 
     PYTHONPATH=src python benchmarks/bench_step_lines.py [--seconds 10] [--factors 1,0.5,0.25]
 
