@@ -59,7 +59,7 @@ def child(mode: str, duration_s: float, path: Path) -> None:
         from epicycle.dynamics.integrate import simulate
 
         response = simulate(epicycle.load_preset("li2017"), duration_s)
-        response.save(path, states=False)
+        response.save(path, states=False, overwrite=True)
     # Linux reports kilobytes
     print(f"PEAK {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}")
 

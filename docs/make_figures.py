@@ -48,7 +48,9 @@ def signal_figures(gearset) -> None:
     for name, (spec, zoom, duration) in SIGNALS.items():
         faults = [parse_fault(spec, gearset)] if spec else []
         response = simulate(gearset, duration, faults=faults)
-        response.plot(path=FIGURES / name, zoom_hz=zoom, mark=harmonics, window_s=0.5)
+        response.plot(
+            path=FIGURES / name, overwrite=True, zoom_hz=zoom, mark=harmonics, window_s=0.5
+        )
         print(f"wrote {FIGURES / name}")
 
 
@@ -126,7 +128,7 @@ def main() -> None:
     for name, (spec, meshes) in CASES.items():
         fault = parse_fault(spec, gearset)
         result = mesh_stiffness(gearset, time, faults=[fault], time_origin="fault")
-        result.plot(meshes=meshes, path=FIGURES / name)
+        result.plot(meshes=meshes, path=FIGURES / name, overwrite=True)
         print(f"wrote {FIGURES / name}")
 
 

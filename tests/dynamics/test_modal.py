@@ -108,3 +108,16 @@ def test_li2017_modes_are_of_the_three_types(li2017):
 def test_a_gear_set_is_not_a_model(li2017):
     with pytest.raises(SimulationArgumentError, match=r"modes needs a GearSetModel.*got GearSet"):
         modes(li2017)
+
+
+def test_the_mode_table_never_replaces_a_file_unless_told_to(tmp_path):
+    from epicycle.io.files import OutputFileError
+
+    result = modes(lin_parker_model(3))
+    mine = tmp_path / "modes.csv"
+    mine.write_text("my own table")
+    with pytest.raises(OutputFileError, match=r"modes\.csv exists; pass overwrite=True"):
+        result.save(mine)
+    assert mine.read_text() == "my own table"
+    result.save(mine, overwrite=True)
+    assert mine.read_text().startswith("mode,frequency_hz,type\n1,")

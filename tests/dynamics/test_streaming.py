@@ -123,7 +123,8 @@ def test_an_interrupted_run_leaves_no_file_and_the_previous_one_untouched(li2017
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        simulate_to_file(path, li2017, 0.2, model=faulty, chunk_s=0.02, progress=interrupt)
+        simulate_to_file(path, li2017, 0.2, model=faulty, chunk_s=0.02, progress=interrupt,
+                         overwrite=True)  # fmt: skip
     assert [p.name for p in tmp_path.iterdir()] == ["record.h5"]
     assert path.read_bytes() == b"the previous record"
 

@@ -170,3 +170,26 @@ def test_a_crash_while_writing_a_mesh_stiffness_leaves_nothing(tmp_path, stiffne
     with pytest.raises(OutputFileError, match="the file system is read-only"):
         stiffness.save(tmp_path / f"k{suffix}")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("suffix", [".h5", ".csv"])
+def test_a_saved_result_never_replaces_a_file_unless_told_to(tmp_path, faulty, stiffness, suffix):
+    for name, result in (("response", faulty), ("stiffness", stiffness)):
+        mine = tmp_path / f"{name}{suffix}"
+        mine.write_bytes(b"my own file")
+        with pytest.raises(OutputFileError, match=rf"{name}{suffix} exists; pass overwrite=True"):
+            result.save(mine)
+        assert mine.read_bytes() == b"my own file"
+        assert result.save(mine, overwrite=True) == mine
+        assert mine.read_bytes() != b"my own file"
+
+
+def test_a_streamed_record_never_replaces_a_file_unless_told_to(tmp_path, li2017, monkeypatch):
+    from epicycle.dynamics import integrate
+
+    mine = tmp_path / "record.h5"
+    mine.write_bytes(b"my own file")
+    monkeypatch.setattr(integrate, "run_newmark", pytest.fail)  # refused before any stepping
+    with pytest.raises(OutputFileError, match=r"record\.h5 exists; pass overwrite=True"):
+        integrate.simulate_to_file(mine, li2017, 0.02)
+    assert mine.read_bytes() == b"my own file"

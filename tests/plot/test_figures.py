@@ -11,6 +11,7 @@ import pytest
 from epicycle.diagnosis import diagnose
 from epicycle.dynamics.sensors import default_channel
 from epicycle.gearset.faults import parse_fault
+from epicycle.io.files import OutputFileError
 from epicycle.plot import load_pyplot, plot_diagnosis, plot_response
 from epicycle.plot.diagnosis import FIGURES
 from epicycle.signal import amplitude_spectrum
@@ -142,3 +143,18 @@ def test_diagnosis_plot_passes_options_to_the_figure(diagnosis):
 def test_an_unknown_figure_is_refused_with_the_names_that_exist(diagnosis):
     with pytest.raises(ValueError, match=r"'signal', 'kurtogram', .* got 'spectrum'"):
         plot_diagnosis(diagnosis, "spectrum")
+
+
+def test_a_figure_asked_for_at_an_existing_path_is_refused_unless_told_to(
+    p2r_response, diagnosis, tmp_path
+):
+    stiffness = mesh_stiffness(p2r_response.gearset, np.arange(0.0, 0.005, 1.0 / 20000.0))
+    for name, plot in (("response", p2r_response.plot), ("stiffness", stiffness.plot),
+                       ("diagnosis", diagnosis.plot)):  # fmt: skip
+        mine = tmp_path / f"{name}.png"
+        mine.write_bytes(b"my own figure")
+        with pytest.raises(OutputFileError, match=rf"{name}.png exists; pass overwrite=True"):
+            plot(path=mine)
+        assert mine.read_bytes() == b"my own figure"
+        plot(path=mine, overwrite=True)
+        assert mine.read_bytes().startswith(PNG_SIGNATURE)

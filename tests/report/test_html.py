@@ -89,8 +89,11 @@ def test_a_report_never_overwrites_without_being_asked(diagnosis, tmp_path):
     mine.write_text("my notes")
     write_report(diagnosis, tmp_path)
     before = (tmp_path / "index.html").read_bytes()
-    with pytest.raises(ReportExistsError, match="already holds a report"):
+    # the refusal names the remedy of whoever is calling: Python's keyword, a CLI's flag
+    with pytest.raises(ReportExistsError, match=r"already holds a report.*pass overwrite=True"):
         write_report(diagnosis, tmp_path)
+    with pytest.raises(ReportExistsError, match="pass --force to overwrite it"):
+        write_report(diagnosis, tmp_path, overwrite_hint="--force")
     assert (tmp_path / "index.html").read_bytes() == before
     write_report(diagnosis, tmp_path, overwrite=True)
     assert mine.read_text() == "my notes"

@@ -214,7 +214,8 @@ def diagnose(
     if report is not None:
         with writing(report):
             try:
-                page = write_report(result, report, overwrite=force, provenance=provenance.rows())
+                page = write_report(result, report, overwrite=force, provenance=provenance.rows(),
+                                    overwrite_hint="--force")  # fmt: skip
             except ReportExistsError as exc:
                 raise fail(str(exc)) from None
     if as_json:
@@ -314,6 +315,7 @@ def demo(
                 task = bar.add_task("demo", total=1.0)
                 cases = run_demo(
                     gs, out, duration_s=duration, snr_db=snr, seed=seed, overwrite=force,
+                    overwrite_hint="--force",
                     progress=lambda message, done: bar.update(task, completed=done,
                                                               description=message),
                 )  # fmt: skip

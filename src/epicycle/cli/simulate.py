@@ -151,7 +151,8 @@ def simulate(
             if streamed:
                 with writing(out):
                     record = simulate_to_file(out, gs, duration, channels=channels,
-                                              states=states, **options)  # fmt: skip
+                                              states=states, overwrite=force,
+                                              **options)  # fmt: skip
                 info, stats = record.solver, record.channels
             else:
                 response = run_simulation(gs, duration, **options)
@@ -168,7 +169,7 @@ def simulate(
         raise fail(f"interrupted (Ctrl-C){written}", code=130) from None
     if out is not None and not streamed:
         with writing(out):
-            response.save(out, channels, states=states)
+            response.save(out, channels, states=states, overwrite=force)
     if out is not None:
         typer.echo(f"wrote {out}")
     if plot is not None:
@@ -292,5 +293,5 @@ def modes(
     console().print(table)
     if out is not None:
         with writing(out):
-            result.save(out)
+            result.save(out, overwrite=force)
         typer.echo(f"wrote {out}")

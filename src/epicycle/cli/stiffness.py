@@ -101,7 +101,7 @@ def stiffness(
                 with atomic_write(out) as partial:
                     result.plot(meshes=mesh, path=partial)
             else:
-                result.save(out)
+                result.save(out, overwrite=force)
         typer.echo(f"wrote {out}")
         return
     from rich.table import Table

@@ -122,15 +122,24 @@ class Diagnosis:
         return sorted(peaks)
 
     def plot(
-        self, kind: str = "signal", *, path: str | Path | None = None, **options: Any
+        self,
+        kind: str = "signal",
+        *,
+        path: str | Path | None = None,
+        overwrite: bool = False,
+        **options: Any,
     ) -> Figure:
         """One of the report's figures (:func:`epicycle.plot.plot_diagnosis`): ``"signal"``,
         ``"kurtogram"``, ``"envelope_spectrum"``, ``"zoom_spectrum"`` or ``"impulse_pairs"``.
 
-        Returns the matplotlib figure; writes it to ``path`` when given.
+        Returns the matplotlib figure; writes it to ``path`` when given (an existing file
+        only with ``overwrite``).
         """
+        from epicycle.io.files import check_output_path
         from epicycle.plot import plot_diagnosis
 
+        if path is not None:
+            check_output_path(path, overwrite=overwrite)
         return plot_diagnosis(self, kind, path=path, **options)
 
     def to_dict(self) -> dict[str, Any]:

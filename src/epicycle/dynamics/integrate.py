@@ -206,6 +206,7 @@ def simulate_to_file(
     *,
     channels: Sequence[str] | None = None,
     states: bool = True,
+    overwrite: bool = False,
     **options: Any,
 ) -> RecordSummary:
     """Simulate the gear set's vibration straight into an HDF5 file, in memory that does
@@ -227,7 +228,7 @@ def simulate_to_file(
     Parameters
     ----------
     path
-        The ``.h5`` or ``.hdf5`` file (replaced if it exists).
+        The ``.h5`` or ``.hdf5`` file (an existing one is refused unless ``overwrite``).
     gearset, duration_s
         As for :func:`simulate`.
     channels
@@ -240,14 +241,17 @@ def simulate_to_file(
     states
         Also write every DOF's signals and the mesh forces (3 × 39 + 15 doubles a sample
         for li2017, gzip-compressed: 2.7 GB for 10 minutes at 5120 Hz).
+    overwrite
+        Replace a file already at ``path``.
 
     Raises
     ------
     SimulationArgumentError
         As :func:`simulate`, and for an unknown channel, before any work.
     OutputFileError
-        For a path that cannot be written, or a directory with less free space than the
-        file needs (its size and the space are in the message), before any stepping.
+        For a path that cannot be written or exists (without ``overwrite``), or a
+        directory with less free space than the file needs (its size and the space are in
+        the message), before any stepping.
     """
     from epicycle.dynamics.sensors import default_channel, housing_sensor, ring_mesh_names
     from epicycle.io import hdf5_layout as layout
@@ -270,7 +274,7 @@ def simulate_to_file(
             out = stack.enter_context(stream_response(
                 path, samples=run.n_record, channels=names,
                 default_channel=default_channel(gearset), states=labels,
-                scratch_bytes=8 * run.n_record * len(ring),
+                scratch_bytes=8 * run.n_record * len(ring), overwrite=overwrite,
             ))  # fmt: skip
             scratch = {mesh: stack.enter_context(scratch_table(f"{path}.{i}", 1))
                        for i, mesh in enumerate(ring)}  # fmt: skip

@@ -53,11 +53,12 @@ class ModalResult:
         pairs = zip(self.frequencies_hz, self.types, strict=True)
         return [(i + 1, float(f), t) for i, (f, t) in enumerate(pairs)]
 
-    def save(self, path: str | Path) -> Path:
-        """Write the frequencies and types as CSV, whole or not at all."""
-        from epicycle.io.files import atomic_write
+    def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
+        """Write the frequencies and types as CSV, whole or not at all; a file already at
+        ``path`` is replaced only with ``overwrite``."""
+        from epicycle.io.files import atomic_write, check_output_path
 
-        path = Path(path)
+        path = check_output_path(path, overwrite=overwrite)
         lines = ["mode,frequency_hz,type"] + [f"{n},{f:.6f},{t}" for n, f, t in self.table()]
         with atomic_write(path) as partial:
             partial.write_text("\n".join(lines) + "\n", encoding="utf-8")

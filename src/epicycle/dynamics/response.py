@@ -106,23 +106,44 @@ class Response:
             raise ValueError(f"snr_db must be a finite number of decibels, got {snr_db!r}")
         return replace(self, noise_snr_db=snr_db, noise_seed=int(seed))
 
-    def plot(self, channel: str | None = None, *, path: str | Path | None = None, **kwargs):
-        """Waveform and spectrum of a channel (default: the default sensor channel)."""
+    def plot(
+        self,
+        channel: str | None = None,
+        *,
+        path: str | Path | None = None,
+        overwrite: bool = False,
+        **kwargs,
+    ):
+        """Waveform and spectrum of a channel (default: the default sensor channel),
+        written to ``path`` when given (an existing file only with ``overwrite``)."""
         from epicycle.dynamics.sensors import default_channel
+        from epicycle.io.files import check_output_path
         from epicycle.plot import plot_response
 
+        if path is not None:
+            check_output_path(path, overwrite=overwrite)
         return plot_response(self, channel or default_channel(self.gearset), path=path, **kwargs)
 
     def save(
-        self, path: str | Path, channels: list[str] | None = None, *, states: bool = True
+        self,
+        path: str | Path,
+        channels: list[str] | None = None,
+        *,
+        states: bool = True,
+        overwrite: bool = False,
     ) -> Path:
         """Write to HDF5 (``.h5``: the channels, every DOF's signals and mesh force unless
         ``states`` is false, the metadata and the gear set's description) or CSV (``.csv``:
         ``time_s`` then one column per channel), whole or not at all (see
-        :mod:`epicycle.io.response_file`); default channel: the gear set's default."""
+        :mod:`epicycle.io.response_file`); default channel: the gear set's default. A file
+        already at ``path`` is replaced only with ``overwrite`` (else an
+        :class:`~epicycle.io.files.OutputFileError`, before anything is computed)."""
         from epicycle.dynamics.sensors import default_channel
         from epicycle.io import hdf5_layout as layout
-        from epicycle.io.response_file import save_response
+        from epicycle.io.files import check_output_path
+        from epicycle.io.response_file import SUFFIXES, save_response
+
+        check_output_path(path, overwrite=overwrite, suffixes=SUFFIXES)
 
         preferred = default_channel(self.gearset)
         data = {name: self.channel(name) for name in channels or [preferred]}
@@ -137,7 +158,8 @@ class Response:
                 layout.MESH_NAMES: self.mesh_names,
             }
         return save_response(path, self.time_s, data, default_channel=preferred,
-                             metadata=self.file_metadata(), states=kept)  # fmt: skip
+                             metadata=self.file_metadata(), states=kept,
+                             overwrite=overwrite)  # fmt: skip
 
     @classmethod
     def load(cls, path: str | Path, *, gearset: GearSet | None = None) -> Response:

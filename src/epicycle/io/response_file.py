@@ -55,6 +55,7 @@ def save_response(
     default_channel: str,
     metadata: Mapping[str, Any],
     states: Mapping[str, Any] | None = None,
+    overwrite: bool = False,
 ) -> Path:
     """Write a response to ``path`` by its suffix, whole or not at all
     (:func:`~epicycle.io.files.atomic_write`).
@@ -69,10 +70,11 @@ def save_response(
     Raises
     ------
     OutputFileError
-        If ``path`` has another suffix, or cannot be written (see
-        :func:`~epicycle.io.files.check_output_path`); nothing is left under its name.
+        If ``path`` has another suffix, exists and ``overwrite`` is false, or cannot be
+        written (see :func:`~epicycle.io.files.check_output_path`); nothing is left under
+        its name.
     """
-    path = check_output_path(path, overwrite=True, suffixes=SUFFIXES)
+    path = check_output_path(path, overwrite=overwrite, suffixes=SUFFIXES)
     names = list(channels)
     if path.suffix.lower() == ".csv":
         table = np.column_stack([time_s, *channels.values()])
@@ -114,6 +116,7 @@ def stream_response(
     default_channel: str,
     states: Mapping[str, Sequence[str]] | None = None,
     scratch_bytes: int = 0,
+    overwrite: bool = False,
 ) -> Iterator[ResponseWriter]:
     """A response file filled as a run goes, whole or not at all.
 
@@ -141,11 +144,14 @@ def stream_response(
     scratch_bytes
         What the run writes besides, in temporary files in the same directory, checked
         with the file's size.
+    overwrite
+        Replace a file already at ``path`` (else refused).
 
     Raises
     ------
     OutputFileError
-        If ``path`` has another suffix than an HDF5 one, or cannot be written (see
+        If ``path`` has another suffix than an HDF5 one, exists and ``overwrite`` is false,
+        or cannot be written (see
         :func:`~epicycle.io.files.check_output_path`), or its directory has less free space
         than the file needs (the message names both).
 
@@ -160,7 +166,7 @@ def stream_response(
     >>> read_response(target)["channels"]["x"]
     array([1., 2., 3., 4.])
     """
-    path = check_output_path(path, overwrite=True, suffixes=HDF5_SUFFIXES)
+    path = check_output_path(path, overwrite=overwrite, suffixes=HDF5_SUFFIXES)
     h5py = load_h5py("HDF5 output files")
     columns = 0
     if states is not None:

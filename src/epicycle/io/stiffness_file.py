@@ -45,7 +45,9 @@ def _metadata(result: MeshStiffness) -> dict:
     }
 
 
-def save_mesh_stiffness(result: MeshStiffness, path: str | Path) -> Path:
+def save_mesh_stiffness(
+    result: MeshStiffness, path: str | Path, *, overwrite: bool = False
+) -> Path:
     """Write ``result`` to ``path`` by its suffix: CSV (``time_s`` then one column per
     mesh instance, N/m), HDF5 (datasets ``time_s`` and ``stiffness`` with the instance
     names and the metadata as attributes) or a PNG figure; whole or not at all.
@@ -53,9 +55,10 @@ def save_mesh_stiffness(result: MeshStiffness, path: str | Path) -> Path:
     Raises
     ------
     OutputFileError
-        If ``path`` has another suffix or cannot be written; nothing is left under its name.
+        If ``path`` has another suffix, exists and ``overwrite`` is false, or cannot be
+        written; nothing is left under its name.
     """
-    path = check_output_path(path, overwrite=True, suffixes=SUFFIXES)
+    path = check_output_path(path, overwrite=overwrite, suffixes=SUFFIXES)
     suffix = path.suffix.lower()
     if suffix == ".png":
         with atomic_write(path) as partial:

@@ -92,6 +92,7 @@ def write_report(
     *,
     overwrite: bool = False,
     provenance: Mapping[str, str] | None = None,
+    overwrite_hint: str = "overwrite=True",
 ) -> Path:
     """Write ``index.html`` and one PNG per figure into ``directory``; return the page's path.
 
@@ -99,7 +100,8 @@ def write_report(
     where each came from, e.g. :meth:`Provenance.rows
     <epicycle.report.provenance.Provenance.rows>`) is shown as a table and embedded with
     the diagnosis's JSON. Each file is written whole or not at all
-    (:func:`~epicycle.io.files.atomic_write`).
+    (:func:`~epicycle.io.files.atomic_write`). ``overwrite_hint`` is how the caller's user
+    allows overwriting, named in the refusal (a CLI passes ``"--force"``).
 
     Raises
     ------
@@ -115,7 +117,7 @@ def write_report(
     if clashes and not overwrite:
         raise ReportExistsError(
             f"{out} already holds a report ({', '.join(clashes)}); choose another directory "
-            "or allow overwriting (--force)"
+            f"or pass {overwrite_hint} to overwrite it"
         )
     out.mkdir(parents=True, exist_ok=True)
     sections = []

@@ -364,21 +364,31 @@ class MeshStiffness:
         """Mesh types in order of appearance."""
         return tuple(dict.fromkeys(self.mesh_of[n] for n in self.names))
 
-    def plot(self, meshes: Sequence[str] | None = None, *, path: str | Path | None = None):
+    def plot(
+        self,
+        meshes: Sequence[str] | None = None,
+        *,
+        path: str | Path | None = None,
+        overwrite: bool = False,
+    ):
         """Plot k_g(t) of each mesh type in its own panel, planets overlaid.
 
-        Returns the matplotlib figure; writes it to ``path`` when given.
+        Returns the matplotlib figure; writes it to ``path`` when given (an existing file
+        only with ``overwrite``).
         """
+        from epicycle.io.files import check_output_path
         from epicycle.plot import plot_mesh_stiffness
 
+        if path is not None:
+            check_output_path(path, overwrite=overwrite)
         return plot_mesh_stiffness(self, meshes=meshes, path=path)
 
-    def save(self, path: str | Path) -> Path:
+    def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
         """Write to ``.csv`` (``time_s`` then one column per mesh instance), ``.h5`` or
-        ``.png``."""
+        ``.png``; a file already at ``path`` is replaced only with ``overwrite``."""
         from epicycle.io.stiffness_file import save_mesh_stiffness
 
-        return save_mesh_stiffness(self, Path(path))
+        return save_mesh_stiffness(self, Path(path), overwrite=overwrite)
 
     @classmethod
     def load(cls, path: str | Path, *, gearset: GearSet | None = None) -> MeshStiffness:

@@ -92,12 +92,14 @@ def run_demo(
     seed: int = 0,
     overwrite: bool = False,
     progress: Callable[[str, float], None] | None = None,
+    overwrite_hint: str = "overwrite=True",
 ) -> list[DemoCase]:
     """Simulate, diagnose and report every case of :func:`demo_cases` into ``directory``.
 
     ``duration_s`` defaults to :func:`diagnosable_duration_s` (li2017: 4 s).
     ``progress(message, fraction_done)`` is called as the work goes. Nothing is
-    overwritten unless ``overwrite`` is true; a ``duration_s`` too short to diagnose
+    overwritten unless ``overwrite`` is true (the refusal names ``overwrite_hint``, how the
+    caller's user allows it: a CLI passes ``"--force"``); a ``duration_s`` too short to diagnose
     raises :class:`~epicycle.diagnosis.DiagnosisError` before anything is simulated.
     """
     from epicycle.dynamics.integrate import simulate
@@ -109,7 +111,7 @@ def run_demo(
     if clashes and not overwrite:
         raise ReportExistsError(
             f"{out} already holds demo output ({clashes[0].name}, …); choose another "
-            "directory or allow overwriting (--force)"
+            f"directory or pass {overwrite_hint} to overwrite it"
         )
     need, why = required_duration_s(gearset)
     if duration_s is None:
@@ -136,7 +138,7 @@ def run_demo(
             gearset, duration_s, fs_hz=fs_hz, faults=faults, noise_snr_db=snr_db,
             seed=seed + index,  # each record its own noise, the baseline's included
         )  # fmt: skip
-        path = response.save(out / f"{name}.h5", states=False)
+        path = response.save(out / f"{name}.h5", states=False, overwrite=overwrite)
         records[name] = Record(
             x=response.channel(channel), fs_hz=fs_hz, channel=channel, path=path,
             fs_source="the simulation's sampling frequency",
@@ -157,7 +159,8 @@ def run_demo(
             gearset_origin="the demo's gear set", speed_rpm=result.speed_rpm,
             speed_source="the gear set's operating point",
         )  # fmt: skip
-        page = write_report(result, out / name, overwrite=overwrite, provenance=provenance.rows())
+        page = write_report(result, out / name, overwrite=overwrite, provenance=provenance.rows(),
+                            overwrite_hint=overwrite_hint)  # fmt: skip
         expected = gearset.planet_fault_timing[group].impulse_interval_s if group else None
         results.append(DemoCase(name, spec, group, result, record.path, page, expected))
         done += 1
