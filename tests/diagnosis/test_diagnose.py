@@ -207,3 +207,42 @@ def test_a_record_and_tacho_handed_over_are_let_go_once_order_tracked(li2017, mo
     with pytest.raises(_FeaturesReachedError) as reached:
         diagnose(samples.pop(0), fs, li2017, tacho=samples.pop(0), overwrite_x=True)
     assert reached.value.args[0] == [False, False]
+
+
+def test_the_gear_set_is_taken_as_a_preset_name_or_a_description_path(
+    records, gearsets, li2017, tmp_path
+):
+    # a record of the "faster" point (1050 r/min): the speed given replaces the
+    # description's 700 r/min, and the result says which speed it used and whence
+    x = records["faster", "p2r"].with_noise(10.0, 0).channel("rot_acc:r")
+    expected = diagnose(x, 5120.0, gearsets["faster"])
+    assert expected.speed_source == "the description's operating speed"
+    description = tmp_path / "mine.toml"
+    description.write_text(li2017.text, encoding="utf-8")
+    for gearset in ("li2017", description, str(description)):
+        result = diagnose(x, 5120.0, gearset, speed_rpm=1050.0)
+        assert (result.verdict, result.stage, result.member) == ("damaged", "2", "p2r")
+        summary = result.to_dict()
+        assert (summary["speed_rpm"], summary["speed_source"]) == (1050.0, "given (speed_rpm=)")
+        assert result.confidence == expected.confidence
+    # without a speed, the description's, and said so (a 1050 r/min record read at 700)
+    slower = diagnose(x, 5120.0, "li2017").to_dict()
+    assert (slower["speed_rpm"], slower["speed_source"]) == (700.0, expected.speed_source)
+
+
+@pytest.mark.parametrize(
+    ("gearset", "error", "says"),
+    [
+        ("li2071", TypeError, r"the name of a built-in preset \(.*li2017.*\) or the path"),
+        (42, TypeError, "gearset must be a GearSet .* got 42"),
+    ],
+)
+def test_a_gear_set_that_is_none_of_those_is_refused_saying_what_to_pass(gearset, error, says):
+    with pytest.raises(error, match=says):
+        diagnose(np.ones(30000), 5120.0, gearset)
+
+
+@pytest.mark.parametrize("speed", [0.0, float("nan"), "700", True])
+def test_a_speed_no_gear_set_runs_at_is_refused(li2017, speed):
+    with pytest.raises(DiagnosisError, match="speed_rpm must be a"):
+        diagnose(np.random.default_rng(0).normal(size=30000), 5120.0, li2017, speed_rpm=speed)

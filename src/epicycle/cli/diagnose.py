@@ -204,6 +204,7 @@ def diagnose(
         result = run_diagnosis(
             samples.pop(0), fs_hz, gs, baseline=samples.pop(0), baseline_fs=baseline_fs,
             tacho=samples.pop(0), baseline_tacho=samples.pop(0), pulses_per_rev=pulses_per_rev,
+            speed_source=speed_source,
             overwrite_x=True,  # the records are read for this: no second copy of them
         )  # fmt: skip
     except DiagnosisError as exc:

@@ -75,7 +75,12 @@ class Diagnosis:
     baseline
         The features of the baseline record, if one was given.
     gearset_name, speed_rpm
-        What the record was interpreted with.
+        What the record was interpreted with: the gear set, and the input member's speed
+        (r/min) its fault frequencies were computed at.
+    speed_source
+        Where that speed came from: given (``speed_rpm=``, ``--speed``, a file's
+        attribute), the description's operating speed, the mean over a tacho, or tracked
+        in the record.
     """
 
     verdict: str
@@ -89,6 +94,7 @@ class Diagnosis:
     baseline: Features | None = field(default=None, repr=False)
     gearset_name: str = ""
     speed_rpm: float = 0.0
+    speed_source: str = ""
 
     def __repr__(self) -> str:
         named = (("stage", self.stage), ("gear", self.member))
@@ -178,6 +184,7 @@ class Diagnosis:
             },
             "gearset": self.gearset_name,
             "speed_rpm": displayed(self.speed_rpm),
+            "speed_source": self.speed_source,
         }
 
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import scipy.fft
@@ -319,11 +321,52 @@ def _prepared(x, fs, gearset, tacho, pulses_per_rev, label, overwrite):
     return arr, fs, gearset, notes
 
 
+#: Where the speed a record is diagnosed at comes from, as :attr:`Diagnosis.speed_source`
+#: says it when the caller does not.
+SPEED_GIVEN = "given (speed_rpm=)"
+SPEED_OF_DESCRIPTION = "the description's operating speed"
+
+
+def _gearset_of(gearset):
+    """``gearset`` as a GearSet: a GearSet itself, a built-in preset's name or the path of a
+    description (as the CLI's ``--preset`` and ``--gearset`` take them)."""
+    from epicycle.gearset.loader import list_presets, load, load_preset
+    from epicycle.gearset.model import GearSet
+
+    if isinstance(gearset, GearSet):
+        return gearset
+    presets = list_presets()
+    if isinstance(gearset, str) and gearset in presets:
+        return load_preset(gearset)
+    if isinstance(gearset, str | Path) and Path(gearset).suffix.lower() == ".toml":
+        return load(gearset)
+    raise TypeError(
+        f"gearset must be a GearSet (epicycle.load(...), epicycle.load_preset(...)), the name "
+        f"of a built-in preset ({', '.join(presets)}) or the path of a .toml description; "
+        f"got {gearset!r}"
+    )
+
+
+def _at_speed(gearset, speed_rpm: float | None, source: str | None):
+    """``gearset`` at ``speed_rpm`` (if given), and where the speed comes from."""
+    if speed_rpm is None:
+        return gearset, source or SPEED_OF_DESCRIPTION
+    if isinstance(speed_rpm, bool) or not isinstance(speed_rpm, int | float):
+        raise DiagnosisError(f"speed_rpm must be a number of r/min, got {speed_rpm!r}")
+    if not math.isfinite(speed_rpm) or speed_rpm == 0:
+        raise DiagnosisError(
+            f"speed_rpm must be a finite, non-zero number of r/min, got {speed_rpm!r}"
+        )
+    return gearset.with_operating(input_speed_rpm=float(speed_rpm)), source or SPEED_GIVEN
+
+
 def diagnose(
     x: ArrayLike,
     fs: float,
     gearset,
     *,
+    speed_rpm: float | None = None,
+    speed_source: str | None = None,
     baseline: ArrayLike | None = None,
     baseline_fs: float | None = None,
     tacho: ArrayLike | None = None,
@@ -341,9 +384,16 @@ def diagnose(
     fs
         Its sampling frequency (Hz).
     gearset
-        The gear set, at the operating speed the record was taken at
-        (``gearset.with_operating(input_speed_rpm=…)``). With a tacho, only the sign of
-        the speed is used: the mean speed comes from the tacho.
+        The gear set: a :class:`~epicycle.gearset.GearSet`, a built-in preset's name
+        (``"li2017"``) or the path of a ``.toml`` description.
+    speed_rpm
+        The input member's speed (r/min, signed) the record was taken at, as the CLI's
+        ``--speed``; default: the description's operating speed. With a tacho, only its
+        sign is used: the mean speed comes from the tacho. The result says which speed was
+        used and where it came from (:attr:`Diagnosis.speed_source`).
+    speed_source
+        Where ``speed_rpm`` came from, as the result is to state it (default: "given
+        (speed_rpm=)"; the CLI names ``--speed`` or the file's attribute).
     baseline, baseline_fs
         Optional record of the same machine in a healthy state, at the same speed (its
         ``fs`` defaults to ``fs``): damage is then judged relative to it.
@@ -371,18 +421,23 @@ def diagnose(
     DiagnosisError
         For an empty, constant or non-finite record, a record too short to resolve the
         gear set's fault frequencies (the message gives the length needed), ``fs`` below
-        twice the highest mesh harmonic examined, or a tacho without enough pulses.
+        twice the highest mesh harmonic examined, a tacho without enough pulses, or a
+        ``speed_rpm`` that is not a finite, non-zero number.
+    TypeError
+        For a ``gearset`` that is none of a GearSet, a preset's name or a description's path.
     """
     if isinstance(nlevel, bool) or not isinstance(nlevel, int) or nlevel < 1:
         raise DiagnosisError(
             f"nlevel must be a whole number of kurtogram levels >= 1, got {nlevel!r}"
         )
+    gearset, speed_source = _at_speed(_gearset_of(gearset), speed_rpm, speed_source)
     separation, base_separation = _separation(tacho), _separation(baseline_tacho)
     arr, fs_rec, tracked_set, notes = _prepared(
         x, fs, gearset, tacho, pulses_per_rev, "record", overwrite_x
     )
     # an order-tracked record is a copy: the record as given and its tacho are not needed
     # beyond it, and go here when the caller handed them over (epicycle diagnose does)
+    tacho_given = tacho is not None
     del x, tacho
     base = None
     if baseline is not None:
@@ -395,6 +450,11 @@ def diagnose(
         base = extract_features(b, bfs, base_set, nlevel=nlevel, separation=base_separation)
     features = extract_features(arr, fs_rec, tracked_set, nlevel=nlevel, baseline=base,
                                 separation=separation)  # fmt: skip
-    speed_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
-    return decide(features, tracked_set, baseline=base, speed_rpm=float(speed_rpm),
-                  preliminaries=notes)  # fmt: skip
+    used_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
+    if tacho_given:
+        speed_source = f"mean over the tacho; direction from {speed_source}"
+    elif tracked_set is not gearset:
+        speed_source = f"tracked in the record, about {speed_source}"
+    result = decide(features, tracked_set, baseline=base, speed_rpm=float(used_rpm),
+                    preliminaries=notes)  # fmt: skip
+    return dataclasses.replace(result, speed_source=speed_source)
