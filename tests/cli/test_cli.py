@@ -109,7 +109,8 @@ def test_export_preset_never_overwrites_without_force(tmp_path):
     out = tmp_path / "mine.toml"
     out.write_text("my own work")
     result = runner.invoke(app, ["export-preset", "li2017", str(out)])
-    assert result.exit_code != 0 and "--force" in result.output
+    said = " ".join(result.output.split())
+    assert result.exit_code != 0 and said == f"error: {out} exists; pass --force to overwrite it"
     assert out.read_text() == "my own work"
     assert runner.invoke(app, ["export-preset", "li2017", str(out), "--force"]).exit_code == 0
     assert 'name = "li2017"' in out.read_text()

@@ -48,7 +48,7 @@ def test_mat_struct_fields_are_channels_by_dotted_name(struct_mat):
 @pytest.mark.parametrize(
     ("channel", "match"),
     [(None, r"3 numeric arrays; .*candidates: 'data\.acc1', 'data\.acc2', 'data\.inner\.v'"),
-     ("data", r"'data' is a struct; choose one of its fields: 'data\.acc1'"),
+     ("data", r"'data' is a struct; choose one of its fields with channel= \('data\.acc1'"),
      ("data.nope", r"no numeric array variable 'data\.nope'; candidates: 'data\.acc1'"),
      ("label", r"'label' is a .*not a real numeric array")],
 )  # fmt: skip
@@ -157,7 +157,8 @@ def test_uff58_time_records_are_channels_by_name_with_fs_from_the_increment(tmp_
     assert agreed.fs_hz == FS and agreed.fs_source.startswith("given (agrees with the file")
     with pytest.raises(SignalInputError, match=r"but fs = 5130 Hz was given"):
         read_signal(path, channel="acc1", fs=5130.0)
-    with pytest.raises(SignalInputError, match=r"2 function records, choose one: 'acc1', 'acc2'"):
+    choose = r"2 function records; choose one with channel= \('acc1', 'acc2'\)"
+    with pytest.raises(SignalInputError, match=choose):
         read_signal(path)
 
 

@@ -744,9 +744,8 @@ def test_generic_hdf5_with_several_datasets_needs_a_dataset_path(tmp_path):
         f.create_dataset("a", data=_samples())
         f.create_dataset("g/b", data=_samples(seed=1))
         f.create_dataset("m", data=np.ones((10, 10)))
-    with pytest.raises(
-        SignalInputError, match=r"holds 2 1-D numeric datasets, choose one: 'a', 'g/b'"
-    ):
+    choose = r"holds 2 1-D numeric datasets; choose one with channel= \('a', 'g/b'\)"
+    with pytest.raises(SignalInputError, match=choose):
         read_signal(path, fs=FS)
     with pytest.raises(
         SignalInputError, match=r"'m' is 2-D, shape \(10, 10\): neither axis is clearly time"
@@ -897,9 +896,8 @@ def test_a_tdms_file_with_several_channels_needs_group_slash_channel(tmp_path):
         "rig/acc": (x, {"wf_increment": 1 / FS}),
         "rig/tacho": (-x, {"wf_increment": 1 / FS}),
     })  # fmt: skip
-    with pytest.raises(
-        SignalInputError, match=r"holds 2 channels, choose one: 'rig/acc', 'rig/tacho'"
-    ):
+    choose = r"holds 2 channels; choose one with channel= \('rig/acc', 'rig/tacho'\)"
+    with pytest.raises(SignalInputError, match=choose):
         read_signal(path)
     np.testing.assert_array_equal(read_signal(path, channel="rig/tacho").x, -x)
     with pytest.raises(SignalInputError, match=r"no channel 'acc'; channels: 'rig/acc'"):

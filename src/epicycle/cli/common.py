@@ -187,16 +187,17 @@ def as_typed(message: str) -> str:
 
 
 def check_output(
-    path: Path, *, overwrite: bool, option: str, suffixes: Sequence[str] | None = None
+    path: Path, *, overwrite: bool, option: str | None, suffixes: Sequence[str] | None = None
 ) -> None:
     """Refuse, before any work, a file that cannot be written to ``path`` (given as
-    ``option``): see :func:`epicycle.io.check_output_path`."""
+    ``option``, named in the message; ``None`` for a positional argument, which the path
+    itself names): see :func:`epicycle.io.check_output_path`."""
     from epicycle.io.files import OutputFileError, check_output_path
 
     try:
         check_output_path(path, overwrite=overwrite, suffixes=suffixes, overwrite_hint="--force")
     except OutputFileError as exc:
-        raise fail(f"{option}: {exc}") from None
+        raise fail(str(exc) if option is None else f"{option}: {exc}") from None
 
 
 def check_output_directory(path: Path, *, option: str) -> None:

@@ -294,7 +294,7 @@ def export_preset(
         text = preset_text(name)
     except GearSetError as exc:
         raise fail(str(exc)) from None
-    check_output(out, overwrite=force, option="OUT")
+    check_output(out, overwrite=force, option=None)
     with writing(out), atomic_write(out) as partial:
         partial.write_text(text, encoding="utf-8")
     typer.echo(f"wrote {out}")

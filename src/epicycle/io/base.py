@@ -87,7 +87,10 @@ def _by_name(path: Path, names: list[str], channel: str | int | None, noun: str)
             return names[0]
         if not names:
             raise _error(path, f"the file holds no {noun}")
-        raise _error(path, f"the file holds {len(names)} {noun}s, choose one: {_listing(names)}")
+        raise _error(
+            path,
+            f"the file holds {len(names)} {noun}s; choose one with channel= ({_listing(names)})",
+        )
     if channel not in names:
         raise _error(path, f"no {noun} {channel!r}; {noun}s: {_listing(names)}")
     return str(channel)

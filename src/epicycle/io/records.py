@@ -439,7 +439,10 @@ def _mat_variable(
         raise _error(path, f"variable {name!r} is {what}, not a signal")
     fields = [n for n in arrays if n.startswith(f"{name}.")]
     if name not in arrays and fields:
-        raise _error(path, f"{name!r} is a struct; choose one of its fields: {_listing(fields)}")
+        raise _error(
+            path,
+            f"{name!r} is a struct; choose one of its fields with channel= ({_listing(fields)})",
+        )
     if name not in arrays:
         raise _error(path, f"no numeric array variable {name!r}; candidates: {_listing(arrays)}")
     if not colon:

@@ -44,7 +44,9 @@ def read(path: Path, channel: str | int | None) -> _Channel:
     if channel is None:
         if len(names) > 1:
             raise _error(
-                path, f"the file holds {len(names)} function records, choose one: {_listing(names)}"
+                path,
+                f"the file holds {len(names)} function records; choose one with channel= "
+                f"({_listing(names)})",
             )
         index = 0
     else:
