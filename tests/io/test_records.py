@@ -410,8 +410,26 @@ def test_a_header_that_does_not_match_the_rows_is_rejected(tmp_path):
 def test_a_non_numeric_cell_is_reported(tmp_path):
     path = tmp_path / "x.csv"
     path.write_text("time_s,acc\n" + "".join(f"{i / FS},{i}\n" for i in range(30)) + "0.1,oops\n")
-    with pytest.raises(SignalInputError, match=r"cannot read it as a table of numbers: .*oops"):
+    with pytest.raises(SignalInputError, match=r"line 32: 'oops' in column 'acc' is not a number"):
         read_signal(path)
+
+
+def test_a_blank_cell_or_a_ragged_row_is_named_by_its_file_line_and_column_name(tmp_path):
+    # line 1 the header, 2 a comment, then rows with a blank line among them: the line
+    # numbers are the file's, as an editor shows them, and the column is named
+    rows = [f"{i / FS},{i},{-i}" for i in range(40)]
+    rows.insert(10, "")
+    blank, ragged = rows.copy(), rows.copy()
+    blank[30] = f"{29 / FS},,3"
+    ragged[30] = f"{29 / FS},1,2,3"
+    cases = ((blank, "line 33: an empty cell in column 'b' is not a number"),
+             (ragged, "line 33 holds 4 values where the rows above hold 3"))  # fmt: skip
+    for lines, says in cases:
+        path = tmp_path / "x.csv"
+        path.write_text("time_s,b,c\n# units: m/s2\n" + "\n".join(lines) + "\n")
+        assert path.read_text().splitlines()[32] == lines[30]
+        with pytest.raises(SignalInputError, match=rf"x\.csv: {says}"):
+            read_signal(path, channel="c")
 
 
 def test_an_empty_table_is_reported(tmp_path):

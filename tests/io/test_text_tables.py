@@ -291,3 +291,15 @@ def test_a_long_table_is_read_without_holding_its_text(tmp_path, monkeypatch):
     np.savetxt(path, np.column_stack([t, np.sin(t)]), delimiter=",", header="time_s,acc",
                comments="", fmt="%.10g")  # fmt: skip
     assert peak_allocated_bytes(lambda: read_signal(path)) < 60 * n
+
+
+def test_a_name_two_columns_share_chooses_neither_and_their_indices_are_named(tmp_path):
+    path = tmp_path / "dup.csv"
+    rows = "".join(f"{i / 5120},{x:.6f},{-x:.6f}\n" for i, x in enumerate(_x()[:600]))
+    path.write_text("time,acc,acc\n" + rows)
+    with pytest.raises(SignalInputError, match=r"2 columns are named 'acc': .*\('1', '2'\)"):
+        read_signal(path, channel="acc")
+    with pytest.raises(SignalInputError, match=r"\('1', '2'\); 'acc' names several columns"):
+        read_signal(path)
+    second = read_signal(path, channel=2)  # by index, each column is there to take
+    assert second.x[1] == pytest.approx(-read_signal(path, channel=1).x[1])

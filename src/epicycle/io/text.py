@@ -112,6 +112,13 @@ def _table_column(path: Path, table: _Table, channel: str | int | None) -> tuple
     if not signals:
         raise _error(path, "the table holds only a time column, no signal")
     if channel is not None:
+        same = [i for i, name in enumerate(table.names) if name == channel]
+        if len(same) > 1:
+            raise _error(
+                path,
+                f"{len(same)} columns are named {channel!r}: choose one with channel= by its "
+                f"index, counted from 0 ({_listing([str(i) for i in same])})",
+            )
         index = _by_name_or_index(path, table.names, channel, "column")
         if index == table.time_column:
             others = [table.names[i] for i in signals]
@@ -131,10 +138,15 @@ def _table_column(path: Path, table: _Table, channel: str | int | None) -> tuple
     if not candidates:
         raise _error(path, f"the table holds no signal column{ramp_note}")
     if len(candidates) > 1:
+        names = [table.names[i] for i in candidates]
+        # a name two columns share cannot choose one: those are listed by their index
+        listed = [str(i) if names.count(table.names[i]) > 1 else table.names[i] for i in candidates]
+        shared = ", ".join(repr(n) for n in dict.fromkeys(n for n in names if names.count(n) > 1))
+        why = f"; {shared} names several columns, listed by index (from 0)" if shared else ""
         raise _error(
             path,
             f"the table holds {len(candidates)} signal columns; choose one with channel= "
-            f"({_listing([table.names[i] for i in candidates])})",
+            f"({_listing(listed)}){why}",
         )
     besides = "" if table.time is None else f" besides {table.time.where}"
     return candidates[0], f"the table's only signal column{besides}{ramp_note}"
@@ -165,9 +177,11 @@ def _load_table(path: Path, delimiter: str | None, decimal: str | None) -> _Tabl
     )
     comma = dialect.decimal == ","
     data = (line.replace(",", ".") if comma else line for line in _rows(path, skip))
-    with _reading(path, "a table of numbers", (ValueError,)):
+    try:
         # numpy parses an iterable of rows in chunks: the table's text is never held whole
         values = np.loadtxt(data, delimiter=dialect.delimiter, ndmin=2, quotechar='"')
+    except ValueError as exc:
+        raise _error(path, _unreadable_row(path, str(exc), skip, names)) from None
     sample = lines[:_RESOLUTION_SAMPLE] + rows.last_data(skip)
     time_column, time = _time_column(path, names, header is not None, values, sample, dialect)
     never_turning = [i for i in range(n_columns) if i != time_column and never_turns(values[:, i])]
@@ -389,6 +403,44 @@ def _scan_rows(path: Path) -> _Rows:
         first.extend(rows[: _FIRST_ROWS - len(first)])
         last.extend(rows)
     return _Rows(comment, first, list(last), count)
+
+
+# numpy.loadtxt's messages: the row of a cell (0-based) and its column (1-based); the row
+# (1-based) whose number of values differs from those above
+_BAD_CELL = re.compile(
+    r"could not convert string (?P<cell>'.*') to \w+ at row (?P<row>\d+), column (?P<column>\d+)"
+)
+_RAGGED_ROW = re.compile(
+    r"number of columns changed from (?P<had>\d+) to (?P<has>\d+) at row (?P<row>\d+)"
+)
+
+
+def _unreadable_row(path: Path, reason: str, skip: int, names: list[str]) -> str:
+    """What numpy could not read, said by the file's line and the column's name."""
+    if found := _BAD_CELL.search(reason):
+        index = int(found["column"]) - 1
+        named = names[index] if index < len(names) else str(index)
+        cell = "an empty cell" if found["cell"] == "''" else found["cell"]
+        line = _file_line(path, skip + int(found["row"]))
+        return f"line {line}: {cell} in column {named!r} is not a number"
+    if found := _RAGGED_ROW.search(reason):
+        line = _file_line(path, skip + int(found["row"]) - 1)
+        return f"line {line} holds {found['has']} values where the rows above hold {found['had']}"
+    return f"cannot read it as a table of numbers: {reason}"
+
+
+def _file_line(path: Path, row: int) -> int:
+    """The line number (from 1) of the file's ``row``-th row (from 0: the rows
+    :func:`_rows` counts, without blank and comment lines)."""
+    kept = -1
+    number = 0
+    for block in _blocks(path):
+        for line in block:
+            number += 1
+            kept += bool(line and not line.startswith("#"))
+            if kept == row:
+                return number
+    return number
 
 
 def _rows(path: Path, skip: int) -> Iterator[str]:
