@@ -233,3 +233,24 @@ def test_a_diagnosis_error_names_the_file_not_record(tmp_path):
     args = ["diagnose", str(path), "--preset", "li2017", "--fs", "500", "--speed", "700"]
     line = _one_line_error(runner.invoke(app, args), f"error: {path}: fs = 500 Hz is below")
     assert "record:" not in line
+
+
+def test_a_baseline_that_names_its_channel_otherwise_is_read_with_baseline_channel(saved, tmp_path):
+    # the same healthy record, its column named otherwise: not taken by the record's
+    # channel name, refused naming --baseline-channel, and read with it
+    renamed = tmp_path / "healthy_renamed.csv"
+    lines = saved["healthy.csv"].read_text().splitlines(keepends=True)
+    assert lines[0] == "time_s,rot_acc:r\n"
+    renamed.write_text("time_s,ring_acc\n" + "".join(lines[1:]))
+    args = ["diagnose", str(saved["p1"]), "--baseline", str(renamed)]
+    _one_line_error(runner.invoke(app, args), f"baseline {renamed}: no column 'rot_acc:r'",
+                    "(read with the record's channel 'rot_acc:r')",
+                    "--baseline-channel")  # fmt: skip
+    result = runner.invoke(app, [*args, "--baseline-channel", "ring_acc", "--json"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert summary["record"]["baseline"] and summary["member"] == "p1"
+    baseline = summary["provenance"]["baseline"]
+    assert (baseline["channel"], baseline["channel_source"]) == ("ring_acc", "--baseline-channel")
+    alone = runner.invoke(app, ["diagnose", str(saved["p1"]), "--baseline-channel", "ring_acc"])
+    _one_line_error(alone, "--baseline-channel needs a --baseline")

@@ -122,6 +122,13 @@ def diagnose(
         Path | None,
         typer.Option(help="Record of the healthy machine (same speed, channel and fs)."),
     ] = None,
+    baseline_channel: Annotated[
+        str | None,
+        typer.Option(
+            help="The baseline's column, variable or channel (default: the record's channel "
+            "name, or --channel)."
+        ),
+    ] = None,
     tacho: Annotated[
         str | None,
         typer.Option(help="Tacho channel of the input member in the same file(s): order track."),
@@ -158,13 +165,13 @@ def diagnose(
             if clashes:
                 raise fail(f"{report} already holds a report ({', '.join(clashes)}); "
                            "pass --force to overwrite it")  # fmt: skip
+    if baseline_channel is not None and baseline is None:
+        raise fail("--baseline-channel needs a --baseline")
     text = {"delimiter": delimiter, "decimal": decimal}
     try:
         record = read_signal(signal, channel=channel, fs=fs, **text)
         reference = (
-            read_signal(
-                baseline, channel=record.channel if channel is None else channel, fs=fs, **text
-            )
+            _read_baseline(baseline, baseline_channel, record, channel, fs, text)
             if baseline is not None
             else None
         )
@@ -193,7 +200,8 @@ def diagnose(
     # copy made beside the record as read, which is then freed, and so is the tacho (an
     # hour of a channel is 147 MB). The pops run left to right as the arguments are made.
     provenance = Provenance.of(
-        record=record, channel=channel, baseline=reference, gearset=gs,
+        record=record, channel=channel, baseline=reference, baseline_channel=baseline_channel,
+        gearset=gs,
         gearset_origin=gs_origin, speed_rpm=speed, speed_source=speed_source,
         tacho=tacho, pulses_per_rev=pulses_per_rev,
     )  # fmt: skip
@@ -233,6 +241,27 @@ def diagnose(
 
 #: How far (as a ratio) a tacho's mean speed may lie from the speed given or stated.
 TACHO_SPEED_RATIO = 1.25
+
+
+def _read_baseline(path: Path, own: str | None, record, channel: str | None, fs, text):
+    """The baseline: its channel ``own`` (``--baseline-channel``) if given, else the one
+    of the record's name (or ``--channel``); a baseline that has none of that name is
+    refused, naming ``--baseline-channel``."""
+    from epicycle.io.records import SignalInputError, read_signal
+
+    if own is not None:
+        return read_signal(path, channel=own, fs=fs, **text)
+    name = record.channel if channel is None else channel
+    try:
+        return read_signal(path, channel=name, fs=fs, **text)
+    except SignalInputError as exc:
+        if not str(exc).startswith(f"{path}: no "):  # not a missing channel: said as it is
+            raise
+        whose = "--channel" if channel is not None else "the record's channel"
+        raise SignalInputError(
+            f"baseline {exc} (read with {whose} {name!r}): name the baseline's own channel "
+            "with --baseline-channel"
+        ) from None
 
 
 def _check_tacho_speed(

@@ -88,15 +88,20 @@ class Provenance:
         speed_source: str,
         tacho: str | None = None,
         pulses_per_rev: int = 1,
+        baseline_channel: str | None = None,
     ) -> Provenance:
         """The provenance of a diagnosis of ``record`` (read with ``--channel channel``,
-        ``None`` if the channel was not asked for) against ``baseline``, with
+        ``None`` if the channel was not asked for) against ``baseline`` (read with
+        ``--baseline-channel baseline_channel``, or ``None``: the record's channel), with
         ``gearset_origin`` and ``speed_source`` saying where the gear set and the speed came
         from."""
         from epicycle._version import __version__
 
         # the baseline is read with the record's channel when none was asked for
-        baseline_channel = "--channel" if channel is not None else "the record's channel"
+        if baseline_channel is not None:
+            baseline_channel = "--baseline-channel"
+        else:
+            baseline_channel = "--channel" if channel is not None else "the record's channel"
         return cls(
             record=_record_part(record, _as_option(record.channel_source, "--channel")),
             baseline=None if baseline is None else _record_part(baseline, baseline_channel),
