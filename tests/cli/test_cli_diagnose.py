@@ -139,6 +139,32 @@ def test_a_tacho_far_from_the_speed_given_is_refused_naming_both_and_the_pulse_c
         message
     )
     assert "the speed is 700 r/min (--speed); check --pulses-per-rev" in message
+    assert "--tacho-threshold" not in message  # too few pulses: not noise
+
+
+def test_a_noisy_tacho_is_refused_suggesting_its_edge_and_read_with_the_edge_set(tmp_path):
+    # 5 V pulses at 700 r/min under noise of 1 V RMS: at the middle of the range (about
+    # 2.5 V) with a tenth of it as hysteresis, the noise crosses several times a
+    # revolution; an edge at 4 V re-armed at 0.5 V is crossed by the pulses only
+    t = np.arange(4 * 5120) / 5120
+    rng = np.random.default_rng(5)
+    tacho = 5.0 * (np.mod(t * 700 / 60, 1) < 0.05) + rng.normal(size=t.size)
+    table = np.column_stack([t, rng.normal(size=t.size), tacho])
+    path = tmp_path / "run.csv"
+    np.savetxt(path, table, delimiter=",", header="time_s,acc,tacho", comments="")
+    args = ["diagnose", str(path), "--preset", "li2017", "--speed", "700", "--channel", "acc",
+            "--tacho", "tacho"]  # fmt: skip
+    refused = runner.invoke(app, args)
+    assert refused.exit_code == 2, refused.output
+    message = " ".join(refused.output.split())
+    assert "a noisy tacho counts extra pulses: set the edge with --tacho-threshold" in message
+    assert "and --tacho-hysteresis" in message
+    edge = ["--tacho-threshold", "4", "--tacho-hysteresis", "3.5", "--json"]
+    result = runner.invoke(app, [*args, *edge])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert summary["speed_rpm"] == pytest.approx(700.0, rel=1e-3)
+    assert summary["speed_source"].startswith("mean over the tacho")
 
 
 def test_demo_refuses_a_record_too_short_before_simulating(tmp_path):

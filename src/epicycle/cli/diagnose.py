@@ -134,6 +134,20 @@ def diagnose(
         typer.Option(help="Tacho channel of the input member in the same file(s): order track."),
     ] = None,
     pulses_per_rev: Annotated[int, typer.Option(help="Tacho pulses per revolution.", min=1)] = 1,
+    tacho_threshold: Annotated[
+        float | None,
+        typer.Option(
+            help="Level a tacho pulse's rising edge crosses (default: the middle of its range)."
+        ),
+    ] = None,
+    tacho_hysteresis: Annotated[
+        float | None,
+        typer.Option(
+            help="How far below --tacho-threshold the tacho must fall before the next edge "
+            "counts (default: a tenth of its range); raise it for a noisy tacho.",
+            min=0.0,
+        ),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     report: Annotated[
         Path | None,
@@ -158,6 +172,9 @@ def diagnose(
     from epicycle.report import Provenance, ReportExistsError, report_files, write_report
 
     check_operating(speed)
+    if tacho is None and (tacho_threshold is not None or tacho_hysteresis is not None):
+        raise fail("--tacho-threshold and --tacho-hysteresis need a --tacho")
+    edges = {"threshold": tacho_threshold, "hysteresis": tacho_hysteresis}
     if report is not None:
         check_output_directory(report, option="--report")
         if not force:
@@ -189,7 +206,8 @@ def diagnose(
     speed, speed_source = diagnosis_speed_rpm(record, reference, speed)
     for path, train, rec in ((signal, pulses, record), (baseline, base_pulses, reference)):
         if train is not None:
-            _check_tacho_speed(path, tacho, train, rec.fs_hz, pulses_per_rev, speed, speed_source)
+            _check_tacho_speed(path, tacho, train, rec.fs_hz, pulses_per_rev, speed, speed_source,
+                               edges)  # fmt: skip
     gs = at_operating(gs, speed)
     if tacho is None:  # with a tacho the speed, and so the length needed, follow from it
         for rec in (record, reference):
@@ -212,7 +230,8 @@ def diagnose(
         result = run_diagnosis(
             samples.pop(0), fs_hz, gs, baseline=samples.pop(0), baseline_fs=baseline_fs,
             tacho=samples.pop(0), baseline_tacho=samples.pop(0), pulses_per_rev=pulses_per_rev,
-            speed_source=speed_source,
+            speed_source=speed_source, tacho_threshold=tacho_threshold,
+            tacho_hysteresis=tacho_hysteresis,
             overwrite_x=True,  # the records are read for this: no second copy of them
         )  # fmt: skip
     except DiagnosisError as exc:
@@ -266,25 +285,36 @@ def _read_baseline(path: Path, own: str | None, record, channel: str | None, fs,
 
 def _check_tacho_speed(
     path: Path, channel: str, train, fs_hz: float, pulses_per_rev: int, speed_rpm: float,
-    speed_source: str,
+    speed_source: str, edges: dict[str, float | None],
 ) -> None:  # fmt: skip
     """Refuse a tacho whose mean speed is far from the speed given or stated: a wrong
     --pulses-per-rev or channel, which would have the record diagnosed at a multiple of its
-    speed (only the direction is taken from the speed given)."""
+    speed (only the direction is taken from the speed given), or noise counted as pulses."""
+    import numpy as np
+
     from epicycle.signal.tsa import tacho_pulse_times
 
     try:
-        times = tacho_pulse_times(train, fs_hz, pulses_per_rev=pulses_per_rev)
+        times = tacho_pulse_times(train, fs_hz, pulses_per_rev=pulses_per_rev, **edges)
     except ValueError:
         return  # the diagnosis names what is wrong with the tacho itself
     tacho_rpm = 60.0 * (times.size - 1) / pulses_per_rev / (times[-1] - times[0])
     ratio = tacho_rpm / abs(speed_rpm)
+    low, high = float(np.min(train)), float(np.max(train))
+    # more pulses than the speed makes: noise crossing the threshold, which a level and
+    # hysteresis set for the tacho's pulses leave out
+    noisy = (
+        f"; a noisy tacho counts extra pulses: set the edge with --tacho-threshold (its range "
+        f"is {low:.4g} to {high:.4g}) and --tacho-hysteresis"
+        if ratio > TACHO_SPEED_RATIO
+        else ""
+    )
     if max(ratio, 1.0 / ratio) > TACHO_SPEED_RATIO:
         raise fail(
             f"{path}: tacho channel {channel!r} at {pulses_per_rev} pulse(s) per revolution "
             f"gives a mean speed of {tacho_rpm:.4g} r/min, but the speed is {abs(speed_rpm):g} "
             f"r/min ({speed_source}); check --pulses-per-rev, the tacho channel and the speed "
-            f"(they must agree within a factor {TACHO_SPEED_RATIO:g})"
+            f"(they must agree within a factor {TACHO_SPEED_RATIO:g}){noisy}"
         )
 
 

@@ -131,13 +131,13 @@ def _without_mean(x: np.ndarray, *, in_place: bool) -> np.ndarray:
     return x
 
 
-def _order_tracked(x, fs, tacho, pulses_per_rev, gearset, label):
+def _order_tracked(x, fs, tacho, pulses_per_rev, gearset, label, edges):
     """``x`` resampled at uniform input-shaft angle from its tacho, as a constant-speed
     record at the mean speed: the record, its equivalent fs, the gear set at that speed and
-    what was done."""
+    what was done. ``edges``: the threshold and hysteresis of the tacho's edges."""
     try:
         pulses = tacho_pulse_times(np.asarray(tacho, dtype=float), fs,
-                                   pulses_per_rev=pulses_per_rev)  # fmt: skip
+                                   pulses_per_rev=pulses_per_rev, **edges)  # fmt: skip
         tracked = order_track(x, fs, pulse_times=pulses, pulses_per_rev=pulses_per_rev)
     except ValueError as exc:
         raise DiagnosisError(f"{label}: tacho: {exc}") from None
@@ -308,11 +308,13 @@ def _separation(tacho) -> str:
     return "linear_prediction" if tacho is None else "synchronous"
 
 
-def _prepared(x, fs, gearset, tacho, pulses_per_rev, label, overwrite):
+def _prepared(x, fs, gearset, tacho, pulses_per_rev, label, overwrite, edges):
     arr, fs = _as_record(x, fs, label, overwrite)
     notes = []
     if tacho is not None:
-        arr, fs, gearset, note = _order_tracked(arr, fs, tacho, pulses_per_rev, gearset, label)
+        arr, fs, gearset, note = _order_tracked(
+            arr, fs, tacho, pulses_per_rev, gearset, label, edges
+        )
         notes.append(note)
     else:
         arr, fs, gearset, note = _speed_tracked(arr, fs, gearset, label)
@@ -372,6 +374,8 @@ def diagnose(
     tacho: ArrayLike | None = None,
     baseline_tacho: ArrayLike | None = None,
     pulses_per_rev: int = 1,
+    tacho_threshold: float | None = None,
+    tacho_hysteresis: float | None = None,
     nlevel: int = 8,
     overwrite_x: bool = False,
 ) -> Diagnosis:
@@ -403,6 +407,11 @@ def diagnose(
         drifts or fluctuates during the record does not smear the fault frequencies.
     pulses_per_rev
         Tacho pulses per revolution of the input member.
+    tacho_threshold, tacho_hysteresis
+        The level a tacho pulse's rising edge crosses, and how far below it the signal must
+        fall before the next edge counts (default: the middle of the tacho's range and a
+        tenth of it; see :func:`~epicycle.signal.tsa.tacho_pulse_times`): for a noisy tacho
+        whose noise would make extra pulses.
     nlevel
         Deepest kurtogram level (reduced for short records).
     overwrite_x
@@ -432,8 +441,9 @@ def diagnose(
         )
     gearset, speed_source = _at_speed(_gearset_of(gearset), speed_rpm, speed_source)
     separation, base_separation = _separation(tacho), _separation(baseline_tacho)
+    edges = {"threshold": tacho_threshold, "hysteresis": tacho_hysteresis}
     arr, fs_rec, tracked_set, notes = _prepared(
-        x, fs, gearset, tacho, pulses_per_rev, "record", overwrite_x
+        x, fs, gearset, tacho, pulses_per_rev, "record", overwrite_x, edges
     )
     # an order-tracked record is a copy: the record as given and its tacho are not needed
     # beyond it, and go here when the caller handed them over (epicycle diagnose does)
@@ -443,7 +453,7 @@ def diagnose(
     if baseline is not None:
         b, bfs, base_set, base_notes = _prepared(
             baseline, fs if baseline_fs is None else baseline_fs, gearset, baseline_tacho,
-            pulses_per_rev, "baseline", overwrite_x,
+            pulses_per_rev, "baseline", overwrite_x, edges,
         )  # fmt: skip
         del baseline, baseline_tacho
         notes += base_notes
