@@ -712,7 +712,8 @@ def test_generic_hdf5_reads_the_only_1d_dataset_with_fs_from_its_attribute(tmp_p
     assert list_channels(path) == ["run1/acc"]
     record = read_signal(path)
     assert record.channel == "run1/acc"
-    assert record.fs_hz == 25600.0 and record.fs_source == "the file"
+    assert record.fs_hz == 25600.0
+    assert record.fs_source == "attribute 'sampling_rate' of dataset '/run1/acc'"
     np.testing.assert_array_equal(record.x, x)
 
 
@@ -721,7 +722,31 @@ def test_generic_hdf5_fs_from_the_file_attribute(tmp_path):
     with h5py.File(path, "w") as f:
         f.create_dataset("acc", data=_samples())
         f.attrs["fs"] = 1000
-    assert read_signal(path, channel="/acc").fs_hz == 1000.0
+    record = read_signal(path, channel="/acc")
+    assert record.fs_hz == 1000.0 and record.fs_source == "attribute 'fs' of the file"
+
+
+@pytest.mark.parametrize(
+    ("store", "source"),
+    [
+        (lambda f: f["rig"].attrs.__setitem__("fs", 2048.0), "attribute 'fs' of group '/rig'"),
+        (lambda f: f["rig"].create_dataset("fs", data=2048.0), "dataset '/rig/fs'"),
+        (lambda f: f["rig"].create_dataset("Fs_Hz", data=[2048]), "dataset '/rig/Fs_Hz'"),
+        (lambda f: f.create_dataset("sampling_rate", data=2048), "dataset '/sampling_rate'"),
+    ],
+)
+def test_generic_hdf5_fs_from_an_enclosing_group_named_in_the_source(tmp_path, store, source):
+    # as the structs of a MAT file: an fs attribute of a group holding the channel, or a
+    # scalar fs dataset in one, the nearest first; the record says which
+    path = tmp_path / "x.h5"
+    with h5py.File(path, "w") as f:
+        f.create_dataset("rig/run1/acc", data=_samples())
+        f.attrs["fs"] = 1.0  # the file's own, farther out than any of the groups
+        store(f)
+        if source == "dataset '/sampling_rate'":
+            del f.attrs["fs"]
+    record = read_signal(path, channel="rig/run1/acc")
+    assert (record.fs_hz, record.fs_source) == (2048.0, source)
 
 
 def test_generic_hdf5_fs_from_a_time_dataset_beside_the_channel(tmp_path):
@@ -730,7 +755,8 @@ def test_generic_hdf5_fs_from_a_time_dataset_beside_the_channel(tmp_path):
         f.create_dataset("run/acc", data=_samples())
         f.create_dataset("run/time_s", data=_time(fs=4096.0))
     record = read_signal(path)
-    assert record.fs_hz == 4096.0 and record.fs_source == "the file"
+    assert record.fs_hz == 4096.0
+    assert record.fs_source == "time dataset '/run/time_s' (least-squares fit)"
 
 
 def test_a_time_dataset_of_another_length_is_rejected(tmp_path):

@@ -742,8 +742,9 @@ def _read_generic_hdf5(path: Path, f, channel: str | int | None) -> _Channel:
     if tables and wanted not in datasets:
         found = _table_channel(path, f, tables, wanted, datasets)
         if found is not None:
-            return _Channel(*found[:2], _hdf5_fs(path, f, found[3], found[0].size),
-                            _hdf5_fs_missing(found[1]), assumption=found[2])  # fmt: skip
+            fs_hz, origin = _hdf5_fs(path, f, found[3], found[0].size)
+            return _Channel(*found[:2], fs_hz, _hdf5_fs_missing(found[1]), fs_origin=origin,
+                            assumption=found[2])  # fmt: skip
     if wanted is not None and wanted not in datasets and wanted in f:
         item = f[wanted]
         if isinstance(item, _import_h5py().Dataset):
@@ -758,13 +759,14 @@ def _read_generic_hdf5(path: Path, f, channel: str | int | None) -> _Channel:
     name = _by_name(path, list(datasets), wanted, "1-D numeric dataset")
     dataset = datasets[name]
     x = np.asarray(dataset[()]).ravel()
-    fs_hz = _hdf5_fs(path, f, dataset, x.size)
-    return _Channel(x, name, fs_hz, _hdf5_fs_missing(name))
+    fs_hz, origin = _hdf5_fs(path, f, dataset, x.size)
+    return _Channel(x, name, fs_hz, _hdf5_fs_missing(name), fs_origin=origin)
 
 
 def _hdf5_fs_missing(name: str) -> str:
     return (
-        f"no {'/'.join(_FS_ATTRIBUTES)} attribute on {name!r} or the file and no "
+        f"no {'/'.join(_FS_ATTRIBUTES)} attribute on {name!r}, its groups or the file, no "
+        f"scalar {'/'.join(_FS_VARIABLES)} dataset in them and no "
         f"{'/'.join(_TIME_DATASETS)} dataset beside it"
     )
 
@@ -804,12 +806,30 @@ def _table_channel(
     return x, label, note, table.dataset
 
 
-def _hdf5_fs(path: Path, f, dataset, n_samples: int) -> float | None:
-    """fs from an attribute of the dataset or the file, else from a time dataset beside it."""
-    for owner, attrs in ((f"dataset {dataset.name!r}", dataset.attrs), ("the file", f.attrs)):
+def _hdf5_fs(path: Path, f, dataset, n_samples: int) -> tuple[float | None, str]:
+    """fs and where it is: an attribute of the dataset, else an attribute or a scalar
+    dataset of a group holding it (the nearest first, as the structs of a MAT file are
+    searched, up to the file's root), else a time dataset beside it."""
+    h5py = _import_h5py()
+    for key in _FS_ATTRIBUTES:
+        if key in dataset.attrs:
+            where = f"attribute {key!r} of dataset {dataset.name!r}"
+            return _file_fs(path, dataset.attrs[key], where), where
+    group = dataset.parent
+    while True:
+        owner = "the file" if group.name == "/" else f"group {group.name!r}"
         for key in _FS_ATTRIBUTES:
-            if key in attrs:
-                return _file_fs(path, attrs[key], f"attribute {key!r} of {owner}")
+            if key in group.attrs:
+                where = f"attribute {key!r} of {owner}"
+                return _file_fs(path, group.attrs[key], where), where
+        for key, item in group.items():
+            if (key.lower() in _FS_VARIABLES and isinstance(item, h5py.Dataset)
+                    and item.size == 1 and item.dtype.kind in "iuf"):  # fmt: skip
+                where = f"dataset {item.name!r}"
+                return _file_fs(path, item[()], where), where
+        if group.name == "/":
+            break
+        group = group.parent
     for key in _TIME_DATASETS:
         time = dataset.parent.get(key)
         if isinstance(time, _import_h5py().Dataset):
@@ -820,8 +840,9 @@ def _hdf5_fs(path: Path, f, dataset, n_samples: int) -> float | None:
                     f"time dataset {time.name!r} has {t.size} values but {dataset.name!r} has "
                     f"{n_samples} samples",
                 )
-            return _fs_from_time(path, t, f"time dataset {time.name!r}")
-    return None
+            where = f"time dataset {time.name!r}"
+            return _fs_from_time(path, t, where), f"{where} (least-squares fit)"
+    return None, "the file"
 
 
 # ------------------------------------------------------------------------------- NumPy
