@@ -139,8 +139,11 @@ def test_a_mesh_stiffness_with_faults_needs_its_gear_set_and_csv_is_not_loaded(
     tmp_path, li2017, stiffness
 ):
     path = stiffness.save(tmp_path / "k.h5")
+    with h5py.File(path, "a") as f:  # a file of an older version: no description in it
+        del f.attrs[layout.GEARSET_DESCRIPTION]
     with pytest.raises(ResultFileError, match=r"holds faults \(missing_tooth:p1_1\) of gear set"):
         MeshStiffness.load(path)
+    assert MeshStiffness.load(path, gearset=li2017).faults == stiffness.faults
     healthy = mesh_stiffness(li2017, np.arange(50) / 51200.0)
     assert MeshStiffness.load(healthy.save(tmp_path / "h.h5")).faults == ()
     with pytest.raises(ResultFileError, match="only HDF5 mesh stiffnesses"):
@@ -193,3 +196,15 @@ def test_a_streamed_record_never_replaces_a_file_unless_told_to(tmp_path, li2017
     with pytest.raises(OutputFileError, match=r"record\.h5 exists; pass overwrite=True"):
         integrate.simulate_to_file(mine, li2017, 0.02)
     assert mine.read_bytes() == b"my own file"
+
+
+def test_a_mesh_stiffness_loads_with_the_gear_set_its_file_describes(tmp_path, li2017, stiffness):
+    # as Response.load: the description in the file rebuilds the gear set, which places
+    # the faults; a gear set given must be that one
+    path = stiffness.save(tmp_path / "k.h5")
+    loaded = MeshStiffness.load(path)
+    assert loaded.gearset.spec == li2017.spec and loaded.faults == stiffness.faults
+    assert MeshStiffness.load(path, gearset=li2017).faults == stiffness.faults
+    faster = li2017.with_operating(input_speed_rpm=1400.0)
+    with pytest.raises(ResultFileError, match="differs from the given 'li2017'"):
+        MeshStiffness.load(path, gearset=faster)

@@ -39,7 +39,7 @@ def stored_gearset(path: Path, metadata: Mapping[str, Any], given: GearSet | Non
             )
         return given
     try:
-        stored = from_dict(description, source=metadata.get("gearset_source"))
+        stored = from_dict(description, source=metadata.get(layout.GEARSET_SOURCE))
     except GearSetError as exc:
         raise ResultFileError(f"{path}: its gear-set description is not valid: {exc}") from None
     if given is not None and given.spec != stored.spec:

@@ -33,7 +33,13 @@ _TIME_ORIGIN = "time_origin_s"
 
 
 def _metadata(result: MeshStiffness) -> dict:
+    gearset = getattr(result, "gearset", None)
+    described = {} if gearset is None else {
+        layout.GEARSET_DESCRIPTION: gearset.spec.model_dump(mode="json"),
+        layout.GEARSET_SOURCE: gearset.source,
+    }  # fmt: skip
     return {
+        **described,
         layout.GEARSET: result.gearset_name,
         layout.FAULTS: [f.spec for f in result.faults],
         _TIME_ORIGIN: result.time_origin_s,
@@ -87,7 +93,9 @@ def read_mesh_stiffness(path: str | Path) -> dict[str, Any]:
     """What :func:`save_mesh_stiffness` wrote to an HDF5 file, as plain data: ``time_s``,
     ``names``, ``stiffness``, ``mean_stiffness``, ``damping``, ``mesh_of``,
     ``fault_specs``, ``time_origin_s``, ``gearset_name``, ``mesh_periods_s`` (the fields
-    of :class:`~epicycle.stiffness.tvms.MeshStiffness`, the faults as their specs).
+    of :class:`~epicycle.stiffness.tvms.MeshStiffness`, the faults as their specs) and
+    ``gearset_metadata`` (the gear set's name, and its description and source when the
+    file holds them, for :func:`~epicycle.io.result_gearset.stored_gearset`).
 
     Raises
     ------
@@ -121,4 +129,9 @@ def read_mesh_stiffness(path: str | Path) -> dict[str, Any]:
             "time_origin_s": float(meta[_TIME_ORIGIN]),
             "gearset_name": meta[layout.GEARSET],
             "mesh_periods_s": meta[_PERIODS],
+            "gearset_metadata": {
+                key: meta[key]
+                for key in (layout.GEARSET, layout.GEARSET_DESCRIPTION, layout.GEARSET_SOURCE)
+                if key in meta
+            },
         }

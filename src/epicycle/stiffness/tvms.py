@@ -334,6 +334,9 @@ class MeshStiffness:
         The faults applied, placed on the gear set.
     time_origin_s
         Gear-set time of ``time_s = 0``.
+    gearset
+        The gear set it was computed for (saved with it, so that :meth:`load` rebuilds it;
+        ``None`` for a file saved without its description).
     """
 
     time_s: NDArray[np.float64]
@@ -346,6 +349,7 @@ class MeshStiffness:
     time_origin_s: float = 0.0
     gearset_name: str = ""
     mesh_periods_s: dict[str, float] = field(default_factory=dict)
+    gearset: GearSet | None = field(default=None, repr=False, compare=False)
 
     def __repr__(self) -> str:
         faults = ", ".join(f.spec for f in self.faults) or "healthy"
@@ -392,15 +396,23 @@ class MeshStiffness:
 
     @classmethod
     def load(cls, path: str | Path, *, gearset: GearSet | None = None) -> MeshStiffness:
-        """The result :meth:`save` wrote to ``.h5``; ``gearset``, the one it was made with,
-        places its faults (needed only if it has any)."""
-        from epicycle.io.result_gearset import stored_faults
+        """The result :meth:`save` wrote to ``.h5``, with the gear set rebuilt from the
+        description in the file, as :meth:`Response.load <epicycle.dynamics.Response.load>`
+        does; a ``gearset`` given must be the same one (it is needed, to place the faults,
+        only for a file that holds no description and has faults)."""
+        from epicycle.io import hdf5_layout as layout
+        from epicycle.io.result_gearset import stored_faults, stored_gearset
         from epicycle.io.stiffness_file import read_mesh_stiffness
 
+        path = Path(path)
         data = read_mesh_stiffness(path)
-        specs = data.pop("fault_specs")
-        faults = stored_faults(Path(path), specs, gearset, data["gearset_name"])
-        return cls(**data, faults=tuple(fault.place(gearset) for fault in faults))
+        specs, stored = data.pop("fault_specs"), data.pop("gearset_metadata")
+        described = stored.get(layout.GEARSET_DESCRIPTION) is not None
+        if described or gearset is not None:
+            gearset = stored_gearset(path, stored, gearset)
+        faults = stored_faults(path, specs, gearset, data["gearset_name"])
+        return cls(**data, faults=tuple(fault.place(gearset) for fault in faults),
+                   gearset=gearset)  # fmt: skip
 
 
 @singledispatch
@@ -671,4 +683,5 @@ def mesh_stiffness(
         time_origin_s=origin,
         gearset_name=gearset.name,
         mesh_periods_s={m: mesh_period_s(gearset, m) for m in mean},
+        gearset=gearset,
     )
