@@ -308,3 +308,16 @@ def test_bad_arguments_exit_2_without_a_traceback(argv, tmp_path, monkeypatch):
 
 def test_every_command_is_tried_with_bad_arguments():
     assert {argv[0] for argv in BAD_ARGUMENTS} == set(COMMANDS)
+
+
+@pytest.mark.filterwarnings("always::epicycle.dynamics.sensors.AliasingWarning")
+def test_a_warning_is_shown_as_one_line_without_pythons_source_line(tmp_path):
+    # the planet-pass path at 5120 Hz folds li2017's modes into the band: said, as a line
+    args = ["simulate", "--duration", "0.02", "--channel", "housing_acc:90:pass",
+            "--out", str(tmp_path / "p1.csv")]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    said = [line for line in result.stderr.splitlines() if "fold into the band" in line]
+    assert said and all(line.startswith("warning: the planet-pass path uses") for line in said)
+    assert "AliasingWarning" not in result.stderr and ".py:" not in result.stderr
+    assert "return housing_acceleration" not in result.stderr

@@ -79,11 +79,21 @@ def _options(
 
 class EpicycleCommand(TyperCommand):
     """Every ``epicycle`` command: it ends the start-up (:func:`epicycle.cli.startup.release`)
-    as it starts, its options parsed."""
+    as it starts, its options parsed, and shows the warnings raised while it runs as one
+    line each (``warning: …``), not as Python's source file, line and code."""
 
     def invoke(self, ctx):
+        import warnings
+
         release()
-        return super().invoke(ctx)
+        with warnings.catch_warnings():
+            warnings.showwarning = show_warning
+            return super().invoke(ctx)
+
+
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as the command line shows it: ``warning: <message>`` on stderr."""
+    typer.echo(f"warning: {message}", err=True)
 
 
 class GearsetCommand(EpicycleCommand):
