@@ -38,6 +38,12 @@ def test_info_json_lists_shafts_parallel_stages_meshes_and_bearings(grc_json):
     assert pl["element_defect_hz"] == pytest.approx(2 * pl["bsf_hz"], rel=1e-15)
     assert pl["modulation_hz"]["inner"] == pytest.approx([22.1 / 60], rel=1e-9)
     assert data["operating"]["ratio"] == pytest.approx(161 / 13120, rel=1e-9)
+    # the high-speed shaft takes the load (external, opposing its rotation) and carries it
+    hss = data["shafts"]["hss"]
+    assert (hss["external_torque_nm"], hss["transmitted_torque_nm"]) == (-4242.0, 4242.0)
+    ims = data["shafts"]["ims"]
+    assert ims["external_torque_nm"] == 0.0
+    assert ims["transmitted_torque_nm"] == pytest.approx(abs(data["members"]["g2"]["torque_nm"]))
 
 
 def test_info_prints_the_drivetrain_tables():
@@ -53,6 +59,9 @@ def test_info_prints_the_drivetrain_tables():
         "81.4907",
         "660.346",
         "5.7970",
+        "transmitted",
+        "(N·m, ≥ 0)",
+        "4242.00",
     ):
         assert text in result.stdout, text  # fmt: skip
 

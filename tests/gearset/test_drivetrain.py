@@ -150,6 +150,22 @@ def test_grc_torques_balance_power_through_the_train(grc):
     assert kin.shafts["ims"].torque_nm == 0.0  # a free shaft takes no external torque
 
 
+def test_each_grc_shaft_transmits_the_drives_power_at_its_own_speed(grc):
+    # lossless: the sun shaft, the intermediate and the high-speed shaft carry the whole
+    # power in series, so each transmits P / |ω|; the high-speed shaft the load, 4242 N·m
+    kin = grc.kinematics
+    power = abs(kin.members["c"].torque_nm * kin.members["c"].speed_rad_s)
+    for name in ("sunshaft", "ims", "hss"):
+        shaft = kin.shafts[name]
+        assert shaft.transmitted_torque_nm * abs(shaft.speed_rad_s) == pytest.approx(
+            power, rel=1e-9
+        ), name
+    assert kin.shafts["hss"].transmitted_torque_nm == pytest.approx(4242.0, rel=1e-12)
+    assert kin.shafts["sunshaft"].transmitted_torque_nm == pytest.approx(
+        abs(kin.members["s"].torque_nm), rel=1e-12
+    )
+
+
 def test_the_description_order_of_the_stages_is_kept(grc):
     assert grc.stage_order == ("1", "2", "3")
     assert list(grc.stages) == ["1"]

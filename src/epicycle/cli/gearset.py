@@ -165,7 +165,7 @@ def _parallel_tables(summary: dict[str, Any]) -> TextTable:
     table = TextTable(
         "Fixed-axis stages and shafts",
         ("stage / shaft", "gears (teeth) / members", "mesh freq.\n(Hz)", "speed\n(r/min)",
-         "ratio", "torque\n(N·m)"),
+         "ratio", "torque\ntransmitted\n(N·m, ≥ 0)"),
         text=("stage / shaft", "gears (teeth) / members"),
     )  # fmt: skip
     for sid, s in summary["parallel_stages"].items():
@@ -184,7 +184,7 @@ def _parallel_tables(summary: dict[str, Any]) -> TextTable:
             "",
             f"{shaft['speed_rpm']:.2f}",
             "",
-            f"{shaft['torque_nm']:.2f}",
+            f"{shaft['transmitted_torque_nm']:.2f}",
         )
     return table
 

@@ -120,7 +120,8 @@ def gearset_summary(gearset: GearSet) -> dict[str, Any]:
                 "members": list(shaft.members),
                 "speed_hz": kin.shafts[name].speed_hz,
                 "speed_rpm": kin.shafts[name].speed_rpm,
-                "torque_nm": kin.shafts[name].torque_nm,
+                "external_torque_nm": kin.shafts[name].torque_nm,
+                "transmitted_torque_nm": kin.shafts[name].transmitted_torque_nm,
             }
             for name, shaft in gearset.shafts.items()
         },

@@ -176,10 +176,25 @@ class ParallelStageKinematics:
 
 @dataclass(frozen=True)
 class ShaftMotion:
-    """Speed of a shaft and the external torque on it (drive, reaction or load; else 0)."""
+    """Speed of a shaft, the external torque on it and the torque it transmits.
+
+    Attributes
+    ----------
+    speed_rad_s
+        The shaft's speed (rad/s, signed as the members' speeds).
+    torque_nm
+        External torque on the shaft (N·m): its drive, reaction or load, signed as the
+        members' torques (a load opposes the rotation); 0 for a shaft between two stages.
+    transmitted_torque_nm
+        The torque the shaft carries between its members and its external drive or load
+        (N·m, a magnitude, ≥ 0): what the members that take power from their stages pass
+        on to those that give it to theirs, or to the load (the power it carries over its
+        speed).
+    """
 
     speed_rad_s: float
     torque_nm: float
+    transmitted_torque_nm: float = 0.0
 
     @property
     def speed_hz(self) -> float:
@@ -462,6 +477,7 @@ def solve_kinematics(gearset) -> Kinematics:
         name: ShaftMotion(
             speed[shaft.members[0]],
             sum(torques.get(m, 0.0) for m in shaft.members) if name in held else 0.0,
+            _transmitted_nm([torques.get(m, 0.0) for m in shaft.members]),
         )
         for name, shaft in gearset.shafts.items()
     }
@@ -507,6 +523,15 @@ def _bearing_frequencies(
         )
         for name, b in gearset.bearings.items()
     }
+
+
+def _transmitted_nm(member_torques: list[float]) -> float:
+    """The torque a shaft transmits, from the torques its members pass to their stages:
+    those of one sign are fed by those of the other and by the external torque, which
+    balances them, so the larger of the two sums is what passes through the shaft."""
+    passed = sum(t for t in member_torques if t > 0)
+    taken = -sum(t for t in member_torques if t < 0)
+    return max(passed, taken) + 0.0
 
 
 def _solve_torques(
