@@ -20,7 +20,7 @@ from epicycle.workflows.dataset import (
 CHANNELS = ["rot_acc:r"]
 #: Two records' manifest rows, one noise-free and healthy, one noisy and damaged.
 ROWS = [
-    {"record": "a.h5", "fault": "healthy", "member": "none", "stage": "", "speed_rpm": 700.0,
+    {"record": "a.h5", "fault": "healthy", "member": "none", "stage": "none", "speed_rpm": 700.0,
      "load_nm": 200.0, "snr_db": "", "seed": 0, "duration_s": 1.0, "fs_hz": 4.0,
      "channels": "rot_acc:r"},
     {"record": "b.h5", "fault": "missing_tooth:p1_1", "member": "p1", "stage": "1",
@@ -43,7 +43,9 @@ def test_a_store_is_complete_only_when_every_record_is_in_and_a_resume_fills_it(
     store.add(_record(tmp_path, "a.h5"))
     assert store.finish() is None  # b is missing
     assert not (tmp_path / STORE).exists()
-    partial = xr.open_zarr(tmp_path / PARTIAL_STORE, consolidated=False)
+    # opened as the complete one is: no warning of missing consolidated metadata (every
+    # warning is an error here), the records written so far flagged
+    partial = xr.open_zarr(tmp_path / PARTIAL_STORE)
     assert partial.attrs["complete"] is False
     assert list(partial.written.values) == [True, False]
     resumed = RecordStore(tmp_path, ROWS, CHANNELS)  # as the sweep's resume opens it
@@ -58,7 +60,7 @@ def test_a_store_is_complete_only_when_every_record_is_in_and_a_resume_fills_it(
                                   np.stack([SAMPLES["a.h5"], SAMPLES["b.h5"]]))  # fmt: skip
     np.testing.assert_array_equal(data.time.values, np.arange(4) / 4.0)
     assert list(data.member.values) == ["none", "p1"]
-    assert list(data.stage.values) == ["", "1"]
+    assert list(data.stage.values) == ["none", "1"]  # "no fault" said alike in every label
     assert list(data.seed.values) == [0, 1]
     np.testing.assert_array_equal(data.snr_db.values, [np.nan, 10.0])
     assert set(data.coords) >= {"fault", "member", "stage", "speed_rpm", "load_nm", "snr_db"}
@@ -121,4 +123,5 @@ def test_the_parquet_manifest_has_the_columns_of_the_csv_typed(tmp_path):
     assert table.schema.field("seed").type == pa.int64()
     assert table.schema.field("speed_rpm").type == pa.float64()
     assert table.column("member").to_pylist() == ["none", "p1"]
+    assert table.column("stage").to_pylist() == ["none", "1"]  # not a null
     assert not list(tmp_path.glob(".*partial*"))

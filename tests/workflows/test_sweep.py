@@ -56,7 +56,7 @@ def test_labels_name_the_damaged_member_and_its_stage(li2017):
     assert labels("missing_tooth:p2r_2") == ("p2r", "2")
     assert labels("missing_tooth:s2") == ("s2", "2")
     assert labels("missing_tooth:r:stage=1") == ("r", "1")
-    assert fault_labels(None, li2017) == ("none", "")
+    assert fault_labels(None, li2017) == ("none", "none")
 
 
 @pytest.mark.slow
@@ -68,7 +68,7 @@ def test_a_sweep_writes_labelled_records_that_are_the_simulations(li2017, tmp_pa
     assert (result.simulations, len(result.rows), seen) == (2, 4, [1, 2])
     rows = _manifest(tmp_path)
     assert [(r["fault"], r["member"], r["stage"], r["snr_db"]) for r in rows] == [
-        ("healthy", "none", "", ""), ("healthy", "none", "", "20.0"),
+        ("healthy", "none", "none", ""), ("healthy", "none", "none", "20.0"),
         ("missing_tooth:p2r_1", "p2r", "2", ""), ("missing_tooth:p2r_1", "p2r", "2", "20.0"),
     ]  # fmt: skip
     assert all(r["speed_rpm"] == "700.0" and r["load_nm"] == "150.0" for r in rows)
@@ -101,7 +101,7 @@ def test_a_resumed_sweep_runs_only_the_simulations_whose_records_are_missing(li2
         run_sweep(li2017, spec, tmp_path, force=True, resume=True)
     # records of other settings are not taken for this sweep's
     longer = spec.model_copy(update={"duration_s": 0.2})
-    with pytest.raises(SweepError, match=r"the sweep differs \(duration_s: 0.1 then, 0.2 now\)"):
+    with pytest.raises(SweepError, match=r"set up otherwise \(duration_s: 0.1 then, 0.2 now\)"):
         run_sweep(li2017, longer, tmp_path, resume=True)
     faster = li2017.with_operating(input_speed_rpm=900)
     with pytest.raises(SweepError, match="another gear-set description"):
@@ -121,6 +121,29 @@ def test_an_existing_dataset_is_kept_unless_overwriting_is_asked(li2017, tmp_pat
     assert (tmp_path / MANIFEST).stat().st_mtime_ns == written
     run_sweep(li2017, spec, tmp_path, force=True)
     assert len(_manifest(tmp_path)) == 1
+
+
+def test_a_resume_with_a_narrower_grid_says_how_the_grid_differs(li2017, tmp_path):
+    # the records left by a sweep over two speeds are this sweep's own, of a grid since
+    # narrowed: the refusal says the grid differs, how, and what to do; a setting left to
+    # its default is said so
+    import json
+
+    from epicycle.workflows.sweep import SPEC_FILE, _provenance
+
+    wider = SweepSpec.checked(speeds_rpm=[700, 800], loads_nm=[200], **SHORT)
+    for case in sweep_cases(wider):
+        (tmp_path / case.record_names[0]).write_bytes(b"")
+    (tmp_path / SPEC_FILE).write_text(json.dumps(_provenance(li2017, wider)))
+    narrower = wider.model_copy(update={"speeds_rpm": [700.0], "channels": ["rot_acc:r"]})
+    with pytest.raises(SweepError) as refused:
+        check_sweep(li2017, narrower, tmp_path, resume=True)
+    message = str(refused.value)
+    assert "its records are of this gear set but of a sweep set up otherwise" in message
+    assert "channels: the default then, ['rot_acc:r'] now" in message
+    assert "speeds_rpm: [700.0, 800.0] then, [700.0] now" in message
+    assert f"resume with the settings of its {SPEC_FILE}" in message
+    assert "another sweep" not in message
 
 
 @pytest.mark.parametrize("keep", [{}, {"force": True}])

@@ -1,6 +1,7 @@
 """``epicycle sweep``: simulated datasets, every fault at every operating point."""
 
 import math
+import re
 from pathlib import Path
 from typing import Annotated
 
@@ -19,6 +20,17 @@ from epicycle.cli.common import (
     warn,
     writing,
 )
+
+_SWEEP_PARAMETERS = re.compile(r"\b(force|resume|zarr)=True\b")
+
+
+def _as_flags(message: str) -> str:
+    """A sweep's message as the command line's user reads it: its options as flags.
+
+    >>> _as_flags("allow overwriting (force=True) or run the rest (resume=True)")
+    'allow overwriting (--force) or run the rest (--resume)'
+    """
+    return _SWEEP_PARAMETERS.sub(lambda m: f"--{m[1]}", message)
 
 
 def _snrs(values: list[str] | None) -> list[float | None]:
@@ -187,7 +199,7 @@ def sweep(
     except SweepInterruptedError as exc:
         raise fail(f"{exc}; run the same command with --resume to complete it", 130) from None
     except (SweepError, ClusterError) as exc:
-        raise fail(str(exc)) from None
+        raise fail(_as_flags(str(exc))) from None
     from rich.table import Table
 
     table = Table(title=f"{gs.name}: sweep into {out}", show_header=False)

@@ -172,6 +172,9 @@ class RecordStore:
                            chunks=(1,), dimension_names=("record",))  # fmt: skip
         group.attrs.update({"complete": False, "fs_hz": float(self.rows[0]["fs_hz"]),
                             "duration_s": float(self.rows[0]["duration_s"])})  # fmt: skip
+        # the partial store opens as the complete one does (xarray reads the consolidated
+        # metadata); what changes as records come is data, the written flags included
+        _consolidate(self.partial)
         self._group = group
 
     def add(self, path: Path) -> None:
@@ -191,17 +194,22 @@ class RecordStore:
         if self.missing:
             return None
         if self._group is not None:  # else it was complete already
-            zarr = _zarr()
             self._group.attrs["complete"] = True
-            with warnings.catch_warnings():
-                # consolidated metadata (one read to open the store) is an extension of
-                # Zarr 3 that zarr-python warns about; xarray reads it
-                warnings.simplefilter("ignore", zarr.errors.ZarrUserWarning)
-                zarr.consolidate_metadata(self.partial)
+            _consolidate(self.partial)
             shutil.rmtree(self.final, ignore_errors=True)
             self.partial.rename(self.final)
             self._group = None
         return self.final
+
+
+def _consolidate(store: Path) -> None:
+    """Write the consolidated metadata of ``store``: one read opens it."""
+    zarr = _zarr()
+    with warnings.catch_warnings():
+        # consolidated metadata is an extension of Zarr 3 that zarr-python warns about;
+        # xarray reads it, and warns when a store lacks it
+        warnings.simplefilter("ignore", zarr.errors.ZarrUserWarning)
+        zarr.consolidate_metadata(store)
 
 
 def open_dataset(directory: str | Path) -> Any:

@@ -43,7 +43,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
@@ -77,6 +77,8 @@ MANIFEST = "manifest.csv"
 SPEC_FILE = "sweep.json"
 #: What :meth:`SweepCase.record_name` makes: a record of some sweep, in any directory.
 RECORD_NAME = re.compile(r"\d{4}_.+_s\d+\.h5")
+#: The damaged member and stage of a healthy record, in every table of a sweep.
+NO_FAULT = "none"
 MANIFEST_COLUMNS = (
     "record", "fault", "member", "stage", "speed_rpm", "load_nm", "snr_db", "seed",
     "duration_s", "fs_hz", "channels",
@@ -215,10 +217,11 @@ def fault_labels(fault: Fault | None, gearset: GearSet) -> tuple[str, str]:
     """(damaged member, stage) of a fault: a planet's group (``"p1"``) or the central
     member (``"s2"``, ``"r"``), and the stage(s) it meshes in (``"1"``, ``"1+2"``); a
     fixed-axis gear and its stage; a bearing defect as its diagnosis candidate
-    (``"pl.outer"``) and the stages of the gears its body carries; ``("none", "")`` for
-    the healthy set."""
+    (``"pl.outer"``) and the stages of the gears its body carries; ``("none", "none")``
+    for the healthy set (one word for "no fault" in every label, so that the manifest,
+    its Parquet table and the Zarr coordinates say it alike, none of them empty or NaN)."""
     if fault is None:
-        return "none", ""
+        return NO_FAULT, NO_FAULT
     if isinstance(fault, BearingDefect):
         name, _ = bearing_of(gearset, fault.bearing)
         layout = gearset.bearings[name]
@@ -357,26 +360,28 @@ def check_sweep(
     if clashes and not (force or resume):
         raise SweepError(
             f"sweep: {out} already holds {_first_few(clashes)}; choose another directory, allow "
-            "overwriting (--force) or keep what is there and run the rest (--resume)"
+            "overwriting (force=True) or keep what is there and run the rest (resume=True)"
         )
     stale = [n for n in (STORE, PARTIAL_STORE, MANIFEST_PARQUET) if not zarr and (out / n).exists()]
     if stale and (force or resume):
         raise SweepError(
             f"sweep: {out} holds {', '.join(stale)} of a sweep run with zarr, which this one "
             "would leave out of step with its records and manifest.csv; run it with zarr "
-            "(--zarr) too, or remove them"
+            "(zarr=True) too, or remove them"
         )
     foreign = sorted(
         p.name for p in out.glob("*.h5") if RECORD_NAME.fullmatch(p.name) and p.name not in names
     ) if out.is_dir() else []  # fmt: skip
+    if resume and (clashes or foreign):
+        # records this sweep would not write may be its own, of a grid since changed:
+        # the sweep file says which, and how it changed
+        _check_resumable(out, gearset, spec)
     if foreign:
         raise SweepError(
             f"sweep: {out} holds {len(foreign)} record(s) of another sweep that this one would "
             f"not rewrite ({_first_few(foreign)}): its manifest would not list them; remove "
             "them or choose another directory"
         )
-    if resume and clashes:
-        _check_resumable(out, gearset, spec)
     return channels, cases, out
 
 
@@ -429,8 +434,19 @@ def _check_resumable(out: Path, gearset: GearSet, spec: SweepSpec) -> None:
     before = made.get("sweep", {})
     changed = sorted(k for k in now["sweep"] if before.get(k) != now["sweep"][k])
     if changed:
-        shown = "; ".join(f"{k}: {before.get(k)!r} then, {now['sweep'][k]!r} now" for k in changed)
-        raise SweepError(f"sweep: cannot resume in {out}: the sweep differs ({shown})")
+        shown = "; ".join(
+            f"{k}: {_setting(before.get(k))} then, {_setting(now['sweep'][k])} now" for k in changed
+        )
+        raise SweepError(
+            f"sweep: cannot resume in {out}: its records are of this gear set but of a sweep "
+            f"set up otherwise ({shown}); resume with the settings of its {SPEC_FILE}, or run "
+            "these in another directory (or overwrite the records there: force=True)"
+        )
+
+
+def _setting(value: Any) -> str:
+    """A sweep setting as a resume refusal shows it (``None``: the default was used)."""
+    return "the default" if value is None else repr(value)
 
 
 class SweepInterruptedError(SweepError):
