@@ -165,6 +165,8 @@ def test_a_noisy_tacho_is_refused_suggesting_its_edge_and_read_with_the_edge_set
     summary = json.loads(result.stdout)
     assert summary["speed_rpm"] == pytest.approx(700.0, rel=1e-3)
     assert summary["speed_source"].startswith("mean over the tacho")
+    tacho = summary["provenance"]["tacho"]
+    assert (tacho["threshold"], tacho["hysteresis"]) == (4.0, 3.5)
 
 
 def test_demo_refuses_a_record_too_short_before_simulating(tmp_path):

@@ -219,6 +219,7 @@ def diagnose(
     # hour of a channel is 147 MB). The pops run left to right as the arguments are made.
     provenance = Provenance.of(
         record=record, channel=channel, baseline=reference, baseline_channel=baseline_channel,
+        tacho_edges=edges,
         gearset=gs,
         gearset_origin=gs_origin, speed_rpm=speed, speed_source=speed_source,
         tacho=tacho, pulses_per_rev=pulses_per_rev,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import numbers
 from pathlib import Path
 
 import numpy as np
@@ -353,7 +354,7 @@ def _at_speed(gearset, speed_rpm: float | None, source: str | None):
     """``gearset`` at ``speed_rpm`` (if given), and where the speed comes from."""
     if speed_rpm is None:
         return gearset, source or SPEED_OF_DESCRIPTION
-    if isinstance(speed_rpm, bool) or not isinstance(speed_rpm, int | float):
+    if isinstance(speed_rpm, bool) or not isinstance(speed_rpm, numbers.Real):
         raise DiagnosisError(f"speed_rpm must be a number of r/min, got {speed_rpm!r}")
     if not math.isfinite(speed_rpm) or speed_rpm == 0:
         raise DiagnosisError(

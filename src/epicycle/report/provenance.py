@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -89,10 +90,13 @@ class Provenance:
         tacho: str | None = None,
         pulses_per_rev: int = 1,
         baseline_channel: str | None = None,
+        tacho_edges: Mapping[str, float | None] | None = None,
     ) -> Provenance:
         """The provenance of a diagnosis of ``record`` (read with ``--channel channel``,
         ``None`` if the channel was not asked for) against ``baseline`` (read with
-        ``--baseline-channel baseline_channel``, or ``None``: the record's channel), with
+        ``--baseline-channel baseline_channel``, or ``None``: the record's channel), the
+        tacho's edge (``tacho_edges``: its ``threshold`` and ``hysteresis``, those given
+        kept), with
         ``gearset_origin`` and ``speed_source`` saying where the gear set and the speed came
         from."""
         from epicycle._version import __version__
@@ -113,7 +117,13 @@ class Provenance:
             },
             speed_rpm=speed_rpm,
             speed_source=speed_source,
-            tacho=None if tacho is None else {"channel": tacho, "pulses_per_rev": pulses_per_rev},
+            tacho=None
+            if tacho is None
+            else {
+                "channel": tacho,
+                "pulses_per_rev": pulses_per_rev,
+                **{k: v for k, v in (tacho_edges or {}).items() if v is not None},
+            },
             epicycle_version=__version__,
         )
 
@@ -140,8 +150,12 @@ class Provenance:
             "input speed": f"{self.speed_rpm:g} r/min ({self.speed_source})",
         }
         if self.tacho is not None:
-            rows["tacho"] = (f"channel {self.tacho['channel']}, "
-                             f"{self.tacho['pulses_per_rev']} pulse(s) per revolution")  # fmt: skip
+            shown = [f"{key} {self.tacho[key]:g}" for key in ("threshold", "hysteresis")
+                     if key in self.tacho]  # fmt: skip
+            rows["tacho"] = ", ".join([
+                f"channel {self.tacho['channel']}",
+                f"{self.tacho['pulses_per_rev']} pulse(s) per revolution", *shown,
+            ])  # fmt: skip
         rows["epicycle"] = self.epicycle_version
         return rows
 
