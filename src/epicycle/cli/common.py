@@ -79,11 +79,21 @@ def _options(
 
 class EpicycleCommand(TyperCommand):
     """Every ``epicycle`` command: it ends the start-up (:func:`epicycle.cli.startup.release`)
-    as it starts, its options parsed."""
+    as it starts, its options parsed, and shows the warnings raised while it runs as one
+    line each (``warning: …``), not as Python's source file, line and code."""
 
     def invoke(self, ctx):
+        import warnings
+
         release()
-        return super().invoke(ctx)
+        with warnings.catch_warnings():
+            warnings.showwarning = show_warning
+            return super().invoke(ctx)
+
+
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as the command line shows it: ``warning: <message>`` on stderr."""
+    typer.echo(f"warning: {message}", err=True)
 
 
 class GearsetCommand(EpicycleCommand):
@@ -187,16 +197,17 @@ def as_typed(message: str) -> str:
 
 
 def check_output(
-    path: Path, *, overwrite: bool, option: str, suffixes: Sequence[str] | None = None
+    path: Path, *, overwrite: bool, option: str | None, suffixes: Sequence[str] | None = None
 ) -> None:
     """Refuse, before any work, a file that cannot be written to ``path`` (given as
-    ``option``): see :func:`epicycle.io.check_output_path`."""
+    ``option``, named in the message; ``None`` for a positional argument, which the path
+    itself names): see :func:`epicycle.io.check_output_path`."""
     from epicycle.io.files import OutputFileError, check_output_path
 
     try:
         check_output_path(path, overwrite=overwrite, suffixes=suffixes, overwrite_hint="--force")
     except OutputFileError as exc:
-        raise fail(f"{option}: {exc}") from None
+        raise fail(str(exc) if option is None else f"{option}: {exc}") from None
 
 
 def check_output_directory(path: Path, *, option: str) -> None:
