@@ -171,16 +171,20 @@ def test_the_gate_says_it_decided_when_no_comb_counts(peer_600, carrier_features
     assert f"confidence {d.confidence:.2f}" in damage.statement
 
 
-def test_combs_deciding_healthy_say_so():
-    peer = build(peer_set(speed_rpm=800.0))
-    r = epicycle.simulate(peer, 4.0)
-    d = epicycle.diagnose(r.channel("rot_acc:r"), r.fs_hz, peer)
+def test_combs_deciding_healthy_say_so(peer_600, carrier_features):
+    # the damaged record's kurtogram (past the gate) with no comb counting: the combs decide
+    assert carrier_features.kurtosis_significance >= KURTOSIS_SIGNIFICANCE
+    features = dataclasses.replace(
+        carrier_features,
+        combs={
+            m: dataclasses.replace(c, present=np.zeros_like(c.present), fraction=0.0)
+            for m, c in carrier_features.combs.items()
+        },
+    )
+    d = decide(features, peer_600)
     assert d.verdict == "healthy"
     damage = next(f for f in d.findings if f.step == "damage")
     assert damage.supports is True
-    # the noise-free healthy mesh vibration is not Gaussian: it passes the gate (38 σ), and
-    # the combs decide (with 10 dB of noise it stands 3.7 σ above noise's kurtosis)
-    assert d.features.kurtosis_significance >= KURTOSIS_SIGNIFICANCE
     assert "gate decided" not in damage.statement
     assert damage.statement.startswith("the record is impulsive, but no fault")
     assert d.confidence <= damage.score

@@ -7,7 +7,7 @@ import pytest
 
 import epicycle
 from epicycle.diagnosis import DiagnosisError, diagnose
-from epicycle.diagnosis.run import MESH_ABSENT_HEALTHY_CONFIDENCE
+from epicycle.diagnosis.run import MESH_ABSENT_HEALTHY_CONFIDENCE, _lattice_locked_words
 
 FS = 5120.0
 
@@ -53,3 +53,15 @@ def test_a_record_without_the_gear_sets_mesh_lines_is_not_confidently_healthy(li
     d = diagnose(_mesh_record(li700), FS, li700)
     assert all(f.step != "mesh lines" for f in d.findings)
     assert d.confidence > MESH_ABSENT_HEALTHY_CONFIDENCE
+
+
+def test_frames_locked_a_lattice_step_apart_are_said_to_be_so():
+    """grc750's first stage fits its lines as well at a speed one ring sideband (1/99) off:
+    constant-speed frames locked onto neighbouring lattices alternate by it, and the note
+    of a moving speed says so; a speed wandering smoothly gets no such words."""
+    grc = epicycle.load_preset("grc750").with_operating(input_speed_rpm=22.1)
+    hz = 22.1 / 60.0
+    locked = hz * (1.0 + np.array([0.0104, -0.0099] * 8))
+    wander = hz * (1.0 + 0.01 * np.sin(np.linspace(0.0, 6.0, 16)))
+    assert "1.01 % apart" in _lattice_locked_words(locked, grc)
+    assert _lattice_locked_words(wander, grc) == ""

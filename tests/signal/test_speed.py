@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from epicycle.signal import frame_speeds, speed_variation, track_speed
-from epicycle.signal import speed as speed_module
 
 
 def _gear_like(rng, *, wander=None, lattice=False):
@@ -128,15 +127,3 @@ def test_bad_requests(kwargs, says):
     x = np.random.default_rng(0).normal(size=5120)
     with pytest.raises(ValueError, match=says):
         track_speed(x, 1024.0, **kwargs)
-
-
-def test_frames_locked_a_lattice_step_apart_are_not_a_moving_speed():
-    """A constant speed whose frames lock onto the lattice shifted by one step (a planetary
-    stage's carrier sideband over its mesh frequency) alternate by that step; folded onto
-    it they agree, and a speed that truly moves by more than the step still spreads."""
-    step = 0.0101
-    locked = np.array([1.0104, 0.9901] * 8) - 1.0
-    moving = np.linspace(-0.02, 0.02, 16)
-    assert speed_module._spread(locked) > 0.019
-    assert speed_module._folded_spread(locked, step) < 0.001
-    assert speed_module._folded_spread(moving, step) > 0.8 * step

@@ -205,8 +205,8 @@ def _check_stated_speed(standing, step, harmonics, lattice, gearset, label: str)
     """Refuse a constant-speed record whose mesh lines stand at a speed other than the one
     stated: within ±``MESH_SPEED_SEARCH`` of it, half of the mesh harmonics at least (two
     at least) stand at a speed off it by more than the fault combs' tolerance, two more
-    than at the speed stated, and more of the lattice (harmonics and carrier sidebands)
-    stands there too (the combs would be looked for where the record has none)."""
+    than at the speed stated, and twice the lines of the lattice (harmonics and carrier
+    sidebands) stand there (the combs would be looked for where the record has none)."""
     if harmonics.size < 2:
         return
     ratios, counts = _standing_lines(standing, step, harmonics, MESH_SPEED_SEARCH)
@@ -227,7 +227,10 @@ def _check_stated_speed(standing, step, harmonics, lattice, gearset, label: str)
         return
     sidebands = _standing_lines(standing, step, lattice, MESH_SPEED_SEARCH)
     lattice_there, lattice_stated = (_most_near(*sidebands, r) for r in (ratios[best], 1.0))
-    if lattice_there <= lattice_stated:
+    # the harmonics alone can mislead (a planetary stage's phasing suppresses most of them
+    # at a housing sensor, and a line-rich record offers chance fits): the lattice must
+    # show twice the lines there
+    if lattice_there < 2 * max(1, lattice_stated):
         return
     rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
     shown = ", ".join(f"{f:.1f}" for f in harmonics[:4]) + (", …" if harmonics.size > 4 else "")
@@ -324,12 +327,32 @@ def _lattice_steps(gearset, wider_than: float = 2.0 * SMEAR_SPEED_RANGE) -> tupl
     """The relative speed changes at which a stage's mesh lattice fits as well as at the
     true speed (its carrier's rate over its mesh frequency: every mesh harmonic then lands
     on a carrier sideband), of the stages where that is over ``wider_than`` (by default
-    twice the speed range that counts as moving: a speed truly moving by a step covers 0.9
-    of it, folded)."""
+    twice the speed range that counts as moving)."""
     kin = gearset.kinematics
     steps = {abs(kin.members[stage.carrier].speed_hz) / kin.mesh_frequency_hz(sid)
              for sid, stage in gearset.stages.items()}  # fmt: skip
     return tuple(sorted(step for step in steps if step > wider_than))
+
+
+def _lattice_locked_words(speeds_hz: np.ndarray, gearset) -> str:
+    """What to add to the speed-movement note when the frames' speeds lie a whole number
+    of a stage's lattice steps apart (each within the speed range that counts as moving):
+    frames of a constant speed locked onto neighbouring lattices, which fit the lines as
+    well, look so (grc750 at 22.1 r/min: ±1.01 %, one ring sideband, read as 2.02 % of
+    movement), and so may frames of a speed moving by about those steps. '' otherwise."""
+    if speeds_hz.size < 3:
+        return ""
+    relative = speeds_hz / np.median(speeds_hz) - 1.0
+    for step in _lattice_steps(gearset):
+        whole = np.rint(relative / step)
+        if np.any(whole != 0) and np.all(np.abs(relative - whole * step) <= SMEAR_SPEED_RANGE):
+            return (
+                f"; but they lie whole multiples of {100 * step:.2f} % apart, the step at "
+                "which a stage's mesh lattice fits as well shifted by a carrier sideband: "
+                "a constant speed whose frames locked onto neighbouring lattices looks so, "
+                "and the movement may not be real"
+            )
+    return ""
 
 
 def _concentration(x: np.ndarray, fs: float, band_hz: tuple[float, float]) -> float:
@@ -366,8 +389,7 @@ def _speed_tracked(x, fs, gearset, label):
     if not orders:
         return x, fs, gearset, None
     try:
-        moves = speed_variation(x, fs, speed_hz=input_hz, orders=orders,
-                                lattice_steps=_lattice_steps(gearset))  # fmt: skip
+        moves = speed_variation(x, fs, speed_hz=input_hz, orders=orders)
     except ValueError:
         return x, fs, gearset, None
     if moves.spread <= SMEAR_SPEED_RANGE:
@@ -375,7 +397,9 @@ def _speed_tracked(x, fs, gearset, label):
     moved = (
         f"{label}: no tacho, and the mesh lines show the speed moving (over "
         f"{100 * moves.spread:.2f} % of its mean in the {np.sum(moves.seen)} of "
-        f"{moves.seen.size} frames whose lines stand out of the noise)"
+        f"{moves.seen.size} frames whose lines stand out of the noise"
+        + _lattice_locked_words(moves.frame_speed_hz[moves.seen], gearset)
+        + ")"
     )
 
     def untracked(why):

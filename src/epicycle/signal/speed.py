@@ -150,8 +150,7 @@ class SpeedVariation:
         alone reach: they fix their speed).
     spread
         The 5th–95th percentile range of the seen frames' speeds over their mean (0 when
-        fewer than three frames are seen), folded onto the lattice steps given when that
-        is less (see :func:`speed_variation`).
+        fewer than three frames are seen).
     """
 
     frame_times_s: NDArray[np.float64]
@@ -377,7 +376,6 @@ def speed_variation(
     max_deviation: float = 0.05,
     frame_s: float = 0.5,
     max_frames: int = 128,
-    lattice_steps: tuple[float, ...] = (),
 ) -> SpeedVariation:
     """Whether the speed of ``x`` moves: the frame path (:func:`frame_speeds`) through at
     most ``max_frames`` consecutive frames from the middle of the record, which of them fix
@@ -385,16 +383,6 @@ def speed_variation(
     constant speed's frames agree; where the lines are lost in the noise no frame is seen,
     and nothing is claimed. Only those frames are decimated and scored: the test costs the
     same for a record of a minute and of an hour.
-
-    ``lattice_steps`` are relative speed changes at which the orders' lattice fits the
-    lines as well as at the true speed (a planetary stage's carrier sideband spacing over
-    its mesh frequency, 1/z_ring for a fixed ring: shifted so, every mesh harmonic lands on
-    a sideband of the true lattice). A frame's speed is then known only up to a whole
-    number of such steps, and constant-speed frames locking onto neighbouring lattices
-    scatter by them: the spread is the least of the raw one and the spreads of the speeds
-    folded onto each step. A speed that truly moves by a step or more covers the whole
-    fold, about 0.9 of the step: a step is worth giving only when that is above the spread
-    that matters.
 
     >>> import numpy as np
     >>> fs = 5120.0
@@ -422,9 +410,7 @@ def speed_variation(
     seen = score > _SEEN_SCORE
     spread = 0.0
     if np.sum(seen) >= 3:
-        relative = speeds[seen] / np.mean(speeds[seen]) - 1.0
-        spread = min([_spread(relative)] + [_folded_spread(relative, step)
-                                            for step in lattice_steps])  # fmt: skip
+        spread = float(np.subtract(*np.percentile(speeds[seen], [95, 5])) / np.mean(speeds))
     return SpeedVariation(
         frame_times_s=(first + (starts + 0.5 * frame) * factor) / fs,
         frame_speed_hz=speeds,
@@ -432,20 +418,6 @@ def speed_variation(
         seen=seen,
         spread=spread,
     )
-
-
-def _spread(relative):
-    """The 5th–95th percentile range of relative speeds."""
-    return float(np.subtract(*np.percentile(relative, [95, 5])))
-
-
-def _folded_spread(relative, step):
-    """The spread of relative speeds known only up to whole ``step``s: each folded onto
-    [-step/2, step/2) about their circular mean."""
-    angle = 2.0 * np.pi * relative / step
-    centre = np.angle(np.mean(np.exp(1j * angle)))
-    folded = np.angle(np.exp(1j * (angle - centre))) * step / (2.0 * np.pi)
-    return _spread(folded)
 
 
 def _resample(y, revolutions, samples_per_rev):
