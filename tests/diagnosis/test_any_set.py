@@ -130,11 +130,12 @@ def _quiet(features):
     return dataclasses.replace(features, kurtogram=quiet)
 
 
-def test_a_comb_counting_as_damage_under_the_gate_is_damage_at_low_confidence(
+def test_a_comb_counting_as_damage_under_the_gate_is_damage_at_lower_confidence(
     peer_600, carrier_features
 ):
     # the damaged record's combs, with a kurtogram under the gate: the combs decide, and the
-    # gate's disagreement holds the confidence down (never "healthy" at confidence 0)
+    # gate's disagreement holds the confidence down (never "healthy" at confidence 0): the
+    # damage step is scored as its own kind, calibrated apart from the impulsive records'
     features = _quiet(carrier_features)
     assert features.kurtosis_significance < KURTOSIS_SIGNIFICANCE
     d = decide(features, peer_600)
@@ -144,8 +145,10 @@ def test_a_comb_counting_as_damage_under_the_gate_is_damage_at_low_confidence(
     assert "contradicts the verdict" in gate.statement and gate.supports is False
     assert "gate calls quiet" in damage.statement and damage.supports is True
     assert damage.evidence == ("comb, not impulsive", NOT_IMPULSIVE_DAMAGE_SCORE)
-    assert d.confidence <= NOT_IMPULSIVE_DAMAGE_SCORE
-    assert decide(carrier_features, peer_600).confidence > d.confidence
+    impulsive = decide(carrier_features, peer_600)
+    impulsive_damage = next(f for f in impulsive.findings if f.step == "damage")
+    assert d.confidence <= damage.score < impulsive_damage.score
+    assert impulsive.confidence > d.confidence
 
 
 def test_the_gate_says_it_decided_when_no_comb_counts(peer_600, carrier_features):

@@ -14,7 +14,7 @@ from epicycle.diagnosis.decision import calibrated
 
 KINDS = {
     "healthy": {"gate", "combs", "combs, strongly impulsive"},
-    "damage": {"comb"},
+    "damage": {"comb", "comb, not impulsive"},
     "stage": {"sidebands back it", "no sidebands", "sidebands against"},
     "member": {"frequency", "frequency and interval", "interval", "open", "sidebands"},
 }

@@ -16,17 +16,21 @@ than any drawn) keeps its raw value if that is lower; the last block reaches bey
 import math
 
 CONFIDENCE_TABLE: dict[tuple[str, str], tuple[tuple[float, float, float, int, int], ...]] = {
-    ("damage", "comb"): ((0.5, math.inf, 0.9891, 181, 182),),
+    ("damage", "comb"): ((0.5, math.inf, 0.9889, 177, 178),),
+    ("damage", "comb, not impulsive"): ((0.5, math.inf, 0.8333, 4, 4),),
     ("healthy", "combs"): (
-        (0.5, 0.8, 0.75, 11, 14),
-        (0.8, 0.9, 0.9048, 18, 19),
-        (0.9, math.inf, 0.9657, 196, 202),
+        (0.5, 0.8, 0.7273, 7, 9),
+        (0.8, math.inf, 0.9682, 151, 155),
     ),
     ("healthy", "combs, strongly impulsive"): (
         (0.5, 0.98, 0.5, 1, 2),
         (0.98, math.inf, 0.6667, 1, 1),
     ),
-    ("healthy", "gate"): ((0.8, math.inf, 0.9286, 12, 12),),
+    ("healthy", "gate"): (
+        (0.6, 0.8, 0.7143, 4, 5),
+        (0.8, 0.9, 0.8462, 10, 11),
+        (0.9, math.inf, 0.9565, 65, 67),
+    ),
     ("member", "frequency"): ((0.7, math.inf, 0.9333, 13, 13),),
     ("member", "frequency and interval"): ((0.98, math.inf, 0.9908, 107, 107),),
     ("member", "interval"): ((0.98, math.inf, 0.9836, 59, 59),),

@@ -52,9 +52,10 @@ is relative to the draws' mix of damaged and healthy records and of conditions (
 docs/diagnosis.md). The findings say which step decided a healthy verdict: the
 impulsiveness gate (no band impulsive, and no comb counting as damage either) or the
 combs. The gate is a first screen, and the combs decide: a comb that counts as damage on a
-record the gate calls quiet gives a damaged verdict whose damage step scores
-``NOT_IMPULSIVE_DAMAGE_SCORE`` at most, the impulsiveness finding saying that it
-contradicts the verdict (never "healthy" at a confidence of nothing).
+record the gate calls quiet gives a damaged verdict whose damage step's raw score is
+``NOT_IMPULSIVE_DAMAGE_SCORE`` at most, calibrated as its own kind of evidence (``comb, not
+impulsive``), the impulsiveness finding saying that it contradicts the verdict (never
+"healthy" at a confidence of nothing).
 """
 
 from __future__ import annotations
@@ -349,12 +350,13 @@ def decide(
                                     supports=True, score=1.0))  # fmt: skip
             return _healthy(features, findings, gate_decided=True, base=base, **context)
         # the combs decide (the gate is a first screen): a comb that counts as damage on a
-        # record the gate calls quiet is damage with the two steps disagreeing, which no
-        # draw of the calibration made; the damage step's score is held at as likely as not
+        # record the gate calls quiet is damage with the two steps disagreeing; its raw
+        # score is held at as likely as not, and the calibration scores that kind apart
         findings.append(Finding("impulsiveness", gate + ", yet a fault comb counts as "
-                                "damage: it contradicts the verdict, whose confidence is held "
-                                f"at {NOT_IMPULSIVE_DAMAGE_SCORE:g} at most", supports=False,
-                                score=NOT_IMPULSIVE_DAMAGE_SCORE))  # fmt: skip
+                                "damage: it contradicts the verdict, whose damage step is "
+                                "scored as a comb on a quiet record (raw score "
+                                f"{NOT_IMPULSIVE_DAMAGE_SCORE:g} at most, calibrated apart)",
+                                supports=False, score=NOT_IMPULSIVE_DAMAGE_SCORE))  # fmt: skip
     if not detected:
         return _healthy(features, findings, gate_decided=False, base=base, **context)
 
