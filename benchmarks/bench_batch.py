@@ -10,14 +10,17 @@ step choice and the operators are made once per model in both variants), so what
 timed is the simulation proper. The two variants run interleaved, ``--repeats`` rounds,
 each figure the best over the rounds (the machine may be shared). Reported: simulated
 seconds per wall second per core (and per CPU second of this process, which a loaded
-machine disturbs less), and the ratio. The batch's responses are checked equal, bit for
-bit, to the one-at-a-time ones.
+machine disturbs less), and the ratio. Checked: each batched response agrees with its
+one-at-a-time one to the batch's tolerance (the RMS of each signal's difference at most
+2e-5 of the signal's RMS; the largest found is printed), and a batch run again gives the
+same bits.
 
     NUMBA_NUM_THREADS=1 python benchmarks/bench_batch.py              # 2 s records, 5 rounds
     NUMBA_NUM_THREADS=1 python benchmarks/bench_batch.py --quick      # 0.5 s, 2 rounds
 
 ``benchmarks/bench_product_layout.py`` measures the dense product alone, one case against a
-batch with the case innermost (docs/dynamics.md, "Simulating a batch of cases").
+batch with the case innermost (docs/dynamics.md, "Simulating a batch of cases");
+``benchmarks/bench_batch_parts.py`` the kernel's step, part by part.
 """
 
 from __future__ import annotations
@@ -43,6 +46,9 @@ from epicycle.gearset.faults import parse_fault
 from machine import describe
 
 FAULTS = (None, "missing_tooth:p1_1")
+SIGNALS = ("displacement", "velocity", "acceleration", "mesh_force")
+#: the batch's tolerance against simulate (tests/dynamics/test_batch.py)
+TOLERANCE = 2e-5
 #: (speeds r/min, loads N·m) of each grid
 GRIDS = {"speeds": ((500.0, 700.0, 900.0, 1100.0), (200.0,)),
          "sweep": ((700.0, 1000.0), (100.0, 200.0))}  # fmt: skip
@@ -61,6 +67,10 @@ def make_cases(grid: str) -> list[BatchCase]:
 
 def one_at_a_time(cases, duration_s):
     return [simulate(c.gearset, duration_s, faults=c.faults, model=c.model) for c in cases]
+
+
+def rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
 
 
 def timed(run):
@@ -89,12 +99,16 @@ def main() -> None:
                                  min(cpu, best["one at a time"][1])]  # fmt: skip
         wall, cpu, batch = timed(lambda: simulate_batch(cases, duration))
         best["batch"] = [min(wall, best["batch"][0]), min(cpu, best["batch"][1])]
-    pairs = zip(singles, batch, strict=True)
-    same = all(np.array_equal(getattr(s, k), getattr(b, k)) for s, b in pairs
-               for k in ("displacement", "velocity", "acceleration", "mesh_force"))  # fmt: skip
+    again = simulate_batch(cases, duration)
+    repeated = all(np.array_equal(getattr(a, k), getattr(b, k)) for a, b in
+                   zip(batch, again, strict=True) for k in SIGNALS)  # fmt: skip
+    worst = max(rms(getattr(b, k) - getattr(s, k)) / rms(getattr(s, k))
+                for s, b in zip(singles, batch, strict=True) for k in SIGNALS)  # fmt: skip
     print(f"grid {args.grid!r}: {len(cases)} li2017 cases of {duration:g} s (+0.05 s "
-          f"settling), 5120 Hz, best of {repeats} interleaved rounds; "
-          f"batch equal bit for bit: {same}")  # fmt: skip
+          f"settling), 5120 Hz, best of {repeats} interleaved rounds; batch against one at "
+          f"a time: largest RMS difference {worst:.1e} of the signal's RMS (tolerance "
+          f"{TOLERANCE:g}: {worst <= TOLERANCE}); a batch run again gives the same bits: "
+          f"{repeated}")  # fmt: skip
     print(f"{'':16s} {'wall s':>8s} {'CPU s':>8s} {'sim s/wall s':>13s} {'sim s/CPU s':>12s}")
     for label, (wall, cpu) in best.items():
         print(

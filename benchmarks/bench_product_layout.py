@@ -12,6 +12,9 @@ precision. Variants:
   innermost (no reduction across the vector lanes, so no reassociation: every case's sums
   are those of the row-vectorised single case, bit for bit, whatever B), four rows at a
   time;
+- ``tiled, B cases``: the batched kernel's product (:func:`epicycle.dynamics.tile.accumulate`:
+  eight rows × eight cases at a time, accumulators in registers, each sum in the order of
+  j with one fused multiply–add per term);
 - ``BLAS sgemm, B cases``: ``numpy.dot`` of the operator and a (columns × B) block, which
   Numba hands to the BLAS NumPy was built with (OpenBLAS here), and whether each case's
   column comes out the same bit for bit as that case alone (B = 1) and as in a batch of
@@ -36,6 +39,7 @@ import numpy as np
 from numba import njit
 
 from epicycle.dynamics.kernel import _product
+from epicycle.dynamics.tile import TILE, accumulate
 
 from machine import describe
 
@@ -86,6 +90,24 @@ def cases_innermost(reps, work, out, operator):
                     acc[2, c] += w2 * x
                     acc[3, c] += w3 * x
             out[i : i + 4] = acc
+    return out[0, 0]
+
+
+@njit(nogil=True)
+def tiled_cases(reps, work, out, operator):
+    rows, columns = operator.shape
+    cases = work.shape[1]
+    weights, x, result = (
+        operator.reshape(operator.size),
+        work.reshape(work.size),
+        out.reshape(out.size),
+    )
+    for _ in range(reps):
+        work[0, 0] += np.float32(1e-9)
+        for i in range(0, rows, TILE):
+            for c in range(0, cases, TILE):
+                accumulate(weights, i * columns, 1, columns, x, c, cases, 0, columns, result,
+                           i * cases + c, cases, False)  # fmt: skip
     return out[0, 0]
 
 
@@ -141,6 +163,13 @@ def main() -> None:
         per_call = best_per_call(cases_innermost, (batch, out, operator),
                                  max(50, 1000 // cases), args.repeats)  # fmt: skip
         label = f"case innermost, {cases} cases"
+        print(f"{label:28s} {per_call / cases * 1e6:7.3f} us per case")
+    for cases in (8, 16, 32):
+        batch = rng.standard_normal((COLUMNS, cases)).astype(np.float32)
+        out = np.empty((ROWS, cases), np.float32)
+        per_call = best_per_call(tiled_cases, (batch, out, operator), max(50, 4000 // cases),
+                                 args.repeats)  # fmt: skip
+        label = f"tiled, {cases} cases"
         print(f"{label:28s} {per_call / cases * 1e6:7.3f} us per case")
     for cases in (1, 4, 8, 16, 32):
         batch = rng.standard_normal((COLUMNS, cases)).astype(np.float32)

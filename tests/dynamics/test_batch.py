@@ -1,4 +1,6 @@
-"""Cases stepped in lock-step give, bit for bit, what each gives on its own."""
+"""Cases stepped in lock-step: each case's response is the same bit for bit in any batch
+(whatever its width, the case's place and the other cases), and agrees with what
+``simulate`` gives it on its own to far below the scheme's error."""
 
 from __future__ import annotations
 
@@ -13,11 +15,19 @@ from epicycle.dynamics.newmark import lockstep_key
 from epicycle.dynamics.stepping import choose_step
 from epicycle.gearset.faults import parse_fault
 
-from builders import build, simple_set
+from builders import build, rig_drivetrain, simple_set
 
 RECORD_S = 0.04
 SETTLE_S = 0.01
 SIGNALS = ("displacement", "velocity", "acceleration", "mesh_force")
+#: Largest RMS of a signal's difference from ``simulate``'s, as a fraction of its RMS, in
+#: mixed precision: the batch sums its single-precision product in another order, a
+#: difference of the size of that product's rounding (simulate's own mixed-precision run
+#: differs from its double-precision run by ~1e-5 of the RMS, li2017, missing tooth,
+#: 0.2 s), against the scheme's 0.22 %.
+MIXED_RMS = 2e-5
+#: The same in double precision, where only the order of the sums differs.
+DOUBLE_RMS = 1e-10
 #: (input speed r/min, load N·m, fault): two share a speed (their healthy meshes share
 #: the stiffness lookups), one is damaged by a crack, one by a missing tooth
 POINTS = (
@@ -50,40 +60,66 @@ def _identical(one, other) -> bool:
     return all(np.array_equal(getattr(one, k), getattr(other, k)) for k in SIGNALS)
 
 
+def _rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def _assert_close(alone, batched, tolerance=MIXED_RMS) -> None:
+    """Each signal of ``batched`` is ``alone``'s to ``tolerance`` of its RMS (over the
+    record and every coordinate)."""
+    for k in SIGNALS:
+        expected, got = getattr(alone, k), getattr(batched, k)
+        assert got.shape == expected.shape
+        assert _rms(got - expected) <= tolerance * _rms(expected), k
+
+
+@pytest.fixture(scope="module")
+def together(cases):
+    """The four cases in one batch."""
+    return simulate_batch(cases, RECORD_S, settle_s=SETTLE_S)
+
+
 def test_cases_of_one_gear_set_at_any_speed_load_and_fault_share_a_batch(cases):
     keys = {lockstep_key(c.model, choose_step(c.model, 5120.0)) for c in cases}
     assert len(keys) == 1
 
 
-def test_a_batch_gives_each_case_its_own_simulation_bit_for_bit(cases, alone):
-    batch = simulate_batch(cases, RECORD_S, settle_s=SETTLE_S)
-    for one, together in zip(alone, batch, strict=True):
-        assert _identical(one, together)
-        assert together.faults == one.faults and together.time_origin_s == one.time_origin_s
-        # the noise of the sensor channels follows the case's own seed
-        assert np.array_equal(together.channel("rot_acc:r"), one.channel("rot_acc:r"))
+def test_a_batch_gives_each_case_its_own_simulation_to_far_below_the_scheme_error(alone, together):
+    for one, batched in zip(alone, together, strict=True):
+        _assert_close(one, batched)
+        assert not _identical(one, batched)  # the batch's own sums, not simulate's
+        assert batched.faults == one.faults and batched.time_origin_s == one.time_origin_s
+        # the noise of the sensor channels follows the case's own seed (20 dB: a noise of
+        # 10 % of the RMS, which another seed would leave in the difference)
+        noisy, expected = batched.channel("rot_acc:r"), one.channel("rot_acc:r")
+        assert _rms(noisy - expected) <= 1e-4 * _rms(expected)
+
+
+def test_a_batch_run_again_gives_the_same_bits(cases, together):
+    again = simulate_batch(cases, RECORD_S, settle_s=SETTLE_S)
+    assert all(_identical(a, b) for a, b in zip(together, again, strict=True))
 
 
 @pytest.mark.parametrize("members", [(3, 1), (2,), (1, 0, 3, 2)])
-def test_a_case_does_not_depend_on_which_cases_share_its_batch(cases, alone, members):
+def test_a_case_does_not_depend_on_which_cases_share_its_batch(cases, together, members):
     batch = simulate_batch([cases[i] for i in members], RECORD_S, settle_s=SETTLE_S)
     for index, response in zip(members, batch, strict=True):
-        assert _identical(alone[index], response)
+        assert _identical(together[index], response)
 
 
-def test_a_batch_wide_enough_for_whole_vectors_over_the_cases_changes_no_case(cases, alone):
-    # 17 cases: the loops over the cases run whole vectors (4 or 8 lanes, unrolled) and a
-    # remainder, and every case must still be its own simulation bit for bit
+def test_a_batch_of_more_than_one_tile_changes_no_case(cases, together):
+    # 17 cases: three tiles of eight cases, the last padded with cases at rest; each case
+    # in every lane of a tile
     members = [i % len(cases) for i in range(17)]
     batch = simulate_batch([cases[i] for i in members], RECORD_S, settle_s=SETTLE_S,
                            max_batch=17)  # fmt: skip
     for index, response in zip(members, batch, strict=True):
-        assert _identical(alone[index], response)
+        assert _identical(together[index], response)
 
 
-def test_a_batch_longer_than_max_batch_is_stepped_in_parts_with_the_same_results(cases, alone):
+def test_a_batch_longer_than_max_batch_is_stepped_in_parts_with_the_same_results(cases, together):
     batch = simulate_batch(cases, RECORD_S, settle_s=SETTLE_S, max_batch=3)
-    assert all(_identical(a, b) for a, b in zip(alone, batch, strict=True))
+    assert all(_identical(a, b) for a, b in zip(together, batch, strict=True))
 
 
 def test_cases_that_cannot_share_a_batch_are_stepped_apart(li2017):
@@ -94,7 +130,7 @@ def test_cases_that_cannot_share_a_batch_are_stepped_apart(li2017):
     batch = simulate_batch(cases, 0.02, settle_s=0.0, time_origin=0.013)
     for case, response in zip(cases, batch, strict=True):
         one = simulate(case.gearset, 0.02, faults=case.faults, settle_s=0.0, time_origin=0.013)
-        assert _identical(one, response)
+        _assert_close(one, response)
         assert response.dof_labels == GearSetModel(case.gearset).dof_labels
     # records that start at each case's first fault contact start at different instants
     faulted = [BatchCase(li2017, [parse_fault(spec, li2017)])
@@ -103,7 +139,7 @@ def test_cases_that_cannot_share_a_batch_are_stepped_apart(li2017):
     assert with_origin[0].time_origin_s != with_origin[1].time_origin_s
     for case, response in zip(faulted, with_origin, strict=True):
         one = simulate(li2017, 0.02, faults=case.faults, settle_s=0.0, time_origin="fault")
-        assert _identical(one, response)
+        _assert_close(one, response)
 
 
 def test_a_speed_ripple_and_double_precision_are_applied_as_simulate_applies_them(cases):
@@ -111,8 +147,24 @@ def test_a_speed_ripple_and_double_precision_are_applied_as_simulate_applies_the
     batch = simulate_batch(cases[:2], 0.02, **settings)
     for case, response in zip(cases[:2], batch, strict=True):
         one = simulate(case.gearset, 0.02, faults=case.faults, model=case.model, **settings)
-        assert _identical(one, response)
+        _assert_close(one, response, DOUBLE_RMS)
         assert response.solver["precision"] == "double"
+
+
+def test_a_bearing_defect_strikes_a_batched_case_as_it_strikes_it_alone():
+    # the defect's force history enters the tiled product's result case by case; the
+    # healthy case beside it must not feel it
+    description = rig_drivetrain()
+    description["bearings"]["mb"] = {
+        "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
+        "pitch_diameter": "39.04 mm", "elements": "balls",
+    }  # fmt: skip
+    rig = build(description)
+    defect = [parse_fault("bearing_outer:mb:width=1mm", rig)]
+    batch = simulate_batch([BatchCase(rig, defect), BatchCase(rig)], 0.1, settle_s=0.0)
+    for faults, response in zip((defect, []), batch, strict=True):
+        _assert_close(simulate(rig, 0.1, faults=faults, settle_s=0.0), response)
+    assert not np.allclose(batch[0].acceleration, batch[1].acceleration)
 
 
 @pytest.mark.parametrize(

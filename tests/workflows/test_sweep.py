@@ -9,6 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from epicycle.cli import app
+from epicycle.dynamics.batch import BatchCase, simulate_batch
 from epicycle.dynamics.integrate import simulate
 from epicycle.gearset.faults import parse_fault
 from epicycle.io.records import read_signal
@@ -72,13 +73,19 @@ def test_a_sweep_writes_labelled_records_that_are_the_simulations(li2017, tmp_pa
         ("missing_tooth:p2r_1", "p2r", "2", ""), ("missing_tooth:p2r_1", "p2r", "2", "20.0"),
     ]  # fmt: skip
     assert all(r["speed_rpm"] == "700.0" and r["load_nm"] == "150.0" for r in rows)
-    # the noisy damaged record is the direct simulation at that point with seed 0
+    # the noisy damaged record is that point simulated in a batch, with seed 0 (a case's
+    # response is the same in any batch), which is the direct simulation to the batch's
+    # tolerance (tests/dynamics/test_batch.py)
     at = li2017.with_operating(input_speed_rpm=700, load_torque_nm=150)
-    direct = simulate(at, 0.1, settle_s=0.02, faults=[parse_fault("missing_tooth:p2r_1", at)])
-    expected = direct.with_noise(20.0, 0).channel("rot_acc:r")
+    faults = [parse_fault("missing_tooth:p2r_1", at)]
+    [batched] = simulate_batch([BatchCase(at, faults)], 0.1, settle_s=0.02)
+    expected = batched.with_noise(20.0, 0).channel("rot_acc:r")
     record = read_signal(tmp_path / rows[3]["record"])
     assert (record.fs_hz, record.channel) == (5120.0, "rot_acc:r")
     np.testing.assert_allclose(record.x, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    direct = simulate(at, 0.1, settle_s=0.02, faults=faults).with_noise(20.0, 0)
+    difference = record.x - direct.channel("rot_acc:r")
+    assert np.sqrt(np.mean(difference**2)) <= 2e-5 * np.sqrt(np.mean(record.x**2))
 
 
 @pytest.mark.slow

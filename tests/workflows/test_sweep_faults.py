@@ -226,14 +226,14 @@ def test_a_simulation_that_fails_leaves_the_others_written_and_named(
     li2017, tmp_path, monkeypatch, references, assert_same_records
 ):
     spec = SweepSpec.checked(**SMALL, **SHORT)
-    simulate_case = sweep._simulate_case
+    responses = sweep._responses
 
-    def failing(case, **settings):
-        if case.index == 1:
+    def failing(batch, *settings):  # case 1 fails, alone or in a batch
+        if any(case.index == 1 for case in batch):
             raise FloatingPointError("the step diverged")
-        return simulate_case(case, **settings)
+        return responses(batch, *settings)
 
-    monkeypatch.setattr(sweep, "_simulate_case", failing)
+    monkeypatch.setattr(sweep, "_responses", failing)
     with pytest.raises(
         SweepError,
         match=r"1 of 2 simulations failed: case 0001 \(missing_tooth"
@@ -241,6 +241,6 @@ def test_a_simulation_that_fails_leaves_the_others_written_and_named(
     ):
         run_sweep(li2017, spec, tmp_path)
     assert [r["record"][:4] for r in _manifest(tmp_path)] == ["0000", "0000"]
-    monkeypatch.setattr(sweep, "_simulate_case", simulate_case)
+    monkeypatch.setattr(sweep, "_responses", responses)
     assert run_sweep(li2017, spec, tmp_path, resume=True).simulations == 1
     assert_same_records(tmp_path, references(SMALL))

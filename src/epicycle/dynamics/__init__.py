@@ -21,7 +21,7 @@ Simulation
    simulate            The vibration of a gear set: compiled Newmark schemes or solve_ivp
    simulate_to_file    The same run written to its HDF5 file as it goes (bounded memory)
    RecordSummary       What :func:`simulate_to_file` returns
-   simulate_batch      Many cases of one gear set stepped in lock-step (bit for bit simulate)
+   simulate_batch      Many cases of one gear set stepped in lock-step (vectorised over them)
    BatchCase           One case of :func:`simulate_batch`
    estimate_run        Steps and memory of a run, known before it starts
    RunEstimate         What :func:`estimate_run` returns

@@ -8,10 +8,16 @@ one compiled kernel: one call steps every case, the operator stays in the first-
 cache for all of them, and the mesh-stiffness lookups of instances with the same k_g(t)
 (the healthy meshes of cases at the same speed) are made once for all.
 
-Each case's arithmetic is that of :func:`~epicycle.dynamics.integrate.simulate`, in the
-same order: its response is bit for bit the one ``simulate`` gives, whichever other cases
-share its batch (tested). Cases that cannot share a batch (another gear set, another
-record length or time origin) are grouped apart, automatically.
+The dense product and the output filter are vectorised over the cases (eight rows × eight
+cases at a time, in registers: :mod:`epicycle.dynamics.tile`), every case in its own lane
+with the same operations in the same order. So each case's response is the same bit for
+bit in any batch, whatever its width, the case's place in it and the other cases (and so
+whatever the worker count of a sweep, or how it groups its cases), and the same when run
+again. It is not bit for bit ``simulate``'s, whose product sums in another order: the
+RMS of each signal's difference is at most 2e-5 of the signal's RMS in the default mixed
+precision (the size of the single-precision product's rounding; the scheme's own error is
+0.22 %) and 1e-10 in double precision (tested). Cases that cannot share a batch (another
+gear set, another record length or time origin) are grouped apart, automatically.
 """
 
 from __future__ import annotations
@@ -43,7 +49,8 @@ from epicycle.stiffness.tvms import resolve_time_origin
 __all__ = ["MAX_BATCH", "BatchCase", "simulate_batch"]
 
 #: Cases stepped together at most; a longer list is stepped in batches of this size. Past
-#: ~16 cases the states and filter histories of a batch outgrow the second-level cache.
+#: ~16 cases the states and filter histories of a batch outgrow the second-level cache. A
+#: batch is padded to a multiple of the tile's eight cases.
 MAX_BATCH = 16
 
 
@@ -103,10 +110,11 @@ def simulate_batch(
     Returns
     -------
     list of Response
-        One per case, in the order of ``cases``, each equal bit for bit to
-        ``simulate(case.gearset, duration_s, faults=case.faults, ...)`` with the same
-        arguments. ``solver["stepping_s"]`` and ``solver["wall_time_s"]`` are the case's
-        share of its batch's.
+        One per case, in the order of ``cases``, each the same bit for bit in any batch,
+        and ``simulate(case.gearset, duration_s, faults=case.faults, ...)``'s with the same
+        arguments to 2e-5 of each signal's RMS (mixed precision; 1e-10 in double).
+        ``solver["stepping_s"]`` and ``solver["wall_time_s"]`` are the case's share of its
+        batch's.
 
     Raises
     ------
@@ -124,8 +132,12 @@ def simulate_batch(
     >>> gs = epicycle.load_preset("li2017")
     >>> cases = [BatchCase(gs.with_operating(input_speed_rpm=rpm)) for rpm in (600, 700)]
     >>> batch = simulate_batch(cases, 0.01, settle_s=0.0)
+    >>> again = simulate_batch(cases[::-1], 0.01, settle_s=0.0)  # another batch
+    >>> bool((batch[1].acceleration == again[0].acceleration).all())
+    True
     >>> alone = epicycle.simulate(cases[1].gearset, 0.01, settle_s=0.0)
-    >>> bool((batch[1].acceleration == alone.acceleration).all())
+    >>> rms = lambda x: float(np.sqrt(np.mean(x**2)))
+    >>> rms(batch[1].acceleration - alone.acceleration) < 2e-5 * rms(alone.acceleration)
     True
     """
     cases = _checked_cases(cases, max_batch)
@@ -171,7 +183,7 @@ def simulate_batch(
         *out, stepping_s = run_newmark_batch(
             [p.model for p in batch], t0, n_out, choice, [p.q0 for p in batch],
             [p.v0 for p in batch], [p.rigid for p in batch], None, chunk_s, fs_hz, fir,
-            [p.limit for p in batch], *ripple, precision,
+            [p.limit for p in batch], *ripple, precision, tiled=True,
         )  # fmt: skip
         share = 1.0 / len(batch)
         wall = (time.perf_counter() - clock) * share

@@ -38,6 +38,7 @@ import math
 import numpy as np
 from numba import njit
 
+from epicycle.dynamics.tile import TILE, accumulate
 from epicycle.stiffness.kernel import window_stiffness
 
 __all__ = ["BLOCK", "LANES", "STIFFNESS_BLOCK", "run", "start"]
@@ -121,10 +122,24 @@ def _product(work, out, s_force, operator):
 
 
 @njit(cache=True, nogil=True, fastmath=_STRICT)
-def _deflections(x, g_idx, g_val, out):
+def _deflections(x, g_idx, g_val, out, g_dense):
     """out[g, c] = (G x)[g] of case c, x with one column per case (summed in the order of
-    the gradient's entries, vectorised over the cases)."""
+    the gradient's entries, vectorised over the cases). With a whole number of tiles of
+    cases, G is taken dense (``g_dense``, rows padded to a multiple of TILE, and ``out``
+    likewise) by :func:`~epicycle.dynamics.tile.accumulate`: its zeros add nothing, so the
+    sums are the same, in the same order (the entries are in the order of the
+    coordinates)."""
     cases = x.shape[1]
+    if cases % TILE == 0:
+        columns = x.shape[0]
+        x_flat = x.reshape(x.size)
+        out_flat = out.reshape(out.size)
+        weights = g_dense.reshape(g_dense.size)
+        for i in range(0, g_dense.shape[0], TILE):
+            for c in range(0, cases, TILE):
+                accumulate(weights, i * columns, 1, columns, x_flat, c, cases, 0, columns,
+                           out_flat, i * cases + c, cases, False)  # fmt: skip
+        return
     if cases == 1:
         # the same sums, without a loop over one case around each term
         for g in range(g_idx.shape[0]):
@@ -141,6 +156,43 @@ def _deflections(x, g_idx, g_val, out):
             row = g_idx[g, p]
             for c in range(cases):
                 out[g, c] += weight * x[row, c]
+
+
+@njit(cache=True, nogil=True, fastmath=_STRICT)
+def _tiled_product(z_flat, v_half_flat, k_block, column, k_now, k_ref, delta, work_t, work_flat,
+                   operator_flat, product, product_flat, s_force_flat, a_new, a_new_flat,
+                   ext_cols, ext_force, step):  # fmt: skip
+    """a_new = s_force − operator · work of every case of a tiled batch (see :func:`run`),
+    the bearing defects' forces added: the product's input laid out a column per case,
+    the product TILE rows × TILE cases at a time."""
+    columns, cases = work_t.shape
+    rows = product.shape[0]
+    width = z_flat.size
+    n = width // cases
+    n_g = k_ref.size
+    real = k_now.shape[0]
+    # rows 0 … n − 1 of work_t are z, rows n … 2n − 1 are v½, in the layout of the state
+    for k in range(width):
+        work_flat[k] = z_flat[k]
+        work_flat[width + k] = v_half_flat[k]
+    for g in range(n_g):
+        for b in range(real):
+            k = k_block[b * n_g + g, column]
+            k_now[b, g] = k
+            work_t[2 * n + g, b] = (k - k_ref[g]) * delta[g, b]
+    for i in range(0, rows, TILE):
+        for c in range(0, cases, TILE):
+            accumulate(operator_flat, i * columns, 1, columns, work_flat, c, cases, 0, columns,
+                       product_flat, i * cases + c, cases, False)  # fmt: skip
+    for k in range(a_new_flat.size):
+        a_new_flat[k] = s_force_flat[k] - product_flat[k]
+    for b in range(ext_cols.shape[0]):
+        for k in range(ext_cols.shape[1]):
+            push = ext_force[b, step + 1, k]
+            if push != 0.0:
+                pattern = ext_cols[b, k]
+                for j in range(pattern.size):
+                    a_new[j, b] += push * pattern[j]
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -161,7 +213,7 @@ def start(t0, h, q, v, a, ring, k_now, g_idx, g_val, k_ref, s_force, operator, o
     work[: q.size] = q - offset
     work[q.size : 2 * q.size] = v
     delta = np.empty((k_now.size, 1))
-    _deflections(q.reshape(q.size, 1), g_idx, g_val, delta)
+    _deflections(q.reshape(q.size, 1), g_idx, g_val, delta, np.empty((0, q.size)))
     for g in range(k_now.size):
         work[2 * q.size + g] = (k_now[g] - k_ref[g]) * delta[g, 0]
     _product(work, out, s_force, operator)
@@ -175,6 +227,7 @@ def run(
     t0, h, beta, first_step, last_step, substeps, n_out, out_first, q, v, a, ring, k_now,
     g_idx, g_val, c_mesh, k_ref, s_force, operator, offset, plan,
     fir, rigid, rigid_m, out_q, out_v, out_a, out_mesh_force, limit, ext_cols, ext_force,
+    tiled,
 ):  # fmt: skip
     """Step the states of a batch of cases (q, v, a: one column per case; the filter
     history ``ring``: (step, row, case)) from step ``first_step`` to ``last_step`` (step
@@ -203,10 +256,10 @@ def run(
 
     ``plan`` holds the mesh instances of every case, case after case (k_g of instance g
     of case b is row b·n_g + g of one lookup, so that instances with the same k_g(t) in
-    different cases share it). The dense product is made case by case, the same code for
-    every case; everything else with the case innermost (vectorised over the cases) and
-    without reassociation. Each case's arithmetic is therefore that of a batch of one, in
-    the same order: its results do not depend on the other cases. Returns (−1, −1) when
+    different cases share it). Untiled, the dense product is made case by case, the same
+    code for every case; everything else with the case innermost (vectorised over the
+    cases) and without reassociation. Each case's arithmetic is therefore that of a batch
+    of one, in the same order: its results do not depend on the other cases. Returns (−1, −1) when
     all went well, else the output step at which |q| of a case exceeded its ``limit`` or
     became NaN, and that case.
 
@@ -214,12 +267,24 @@ def run(
     strikes, :mod:`epicycle.dynamics.bearing_defect`) acting through the pattern whose
     S-image is ``ext_cols[b, k]`` (rows padded like ``s_force``): it adds
     ext_force · ext_cols to a⁺. No columns: no external history.
+
+    ``tiled`` (a batch, :func:`~epicycle.dynamics.batch.simulate_batch`): the product, the
+    filter and the mesh deflections are vectorised over the cases instead, with
+    :func:`~epicycle.dynamics.tile.accumulate` (each sum in the order of its index, one
+    fused multiply–add per term, the same operations in every lane). The state's columns
+    are then a multiple of TILE, the columns past the outputs' cases (``out_q.shape[0]``)
+    padding that stays zero (zero state, ``s_force``, ``offset``, ``rigid``; ``limit``
+    infinite; no stiffness lookups). A case's results then depend on nothing but its own
+    inputs, whatever the batch's width and its column in it; they differ from the
+    untiled product's (reassociated over j) by its rounding.
     """
     (pitch, period, table_of, u_lo, du, npts, tables,
      dmg_ptr, dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple) = plan  # fmt: skip
     n, cases = q.shape
+    real = out_q.shape[0]  # the cases past these are a tiled batch's padding
     n_g = g_idx.shape[0]
     rows = s_force.shape[1]
+    columns = operator.shape[1]
     taps = fir.size
     delay = (taps - 1) // 2
     # the filter read forwards from the oldest step: fir_rev[p] multiplies a[s − taps + 1 + p]
@@ -231,7 +296,7 @@ def run(
     v_flat = v.reshape(width)
     a_flat = a.reshape(width)
     offset_flat = offset.reshape(width)
-    history = ring.reshape(taps, rows * cases)
+    history = ring.reshape(ring.shape[0], rows * cases)
     z = np.empty((n, cases))
     v_half = np.empty((n, cases))
     z_flat = z.reshape(width)
@@ -240,16 +305,31 @@ def run(
     a_new = np.zeros((rows, cases))
     a_new_flat = a_new.reshape(rows * cases)
     filtered = np.empty(rows * cases, ring.dtype)
-    delta = np.empty((n_g, cases))
-    rate = np.empty((n_g, cases))
+    # G dense for a tiled batch (see _deflections), and the deflections' rows padded like it
+    g_dense = np.zeros((-(-n_g // TILE) * TILE if tiled else 0, n))
+    for g in range(n_g if tiled else 0):
+        for p in range(g_idx.shape[1]):
+            g_dense[g, g_idx[g, p]] += g_val[g, p]
+    delta = np.empty((max(n_g, g_dense.shape[0]), cases))
+    rate = np.empty((max(n_g, g_dense.shape[0]), cases))
     proj_q = np.empty(cases)
     proj_v = np.empty(cases)
     big = np.empty(cases)
-    # [z − q̂, v½, mesh excess, padding] of each case, the product's input
-    work = np.zeros((cases, operator.shape[1]), operator.dtype)
+    # [z − q̂, v½, mesh excess, padding] of each case, the product's input: a row per case,
+    # or tiled, a column per case (``work_t``) and the product's result (``product``)
+    work = np.zeros((0 if tiled else cases, columns), operator.dtype)
+    work_t = np.zeros((columns, cases if tiled else 0), operator.dtype)
+    work_flat = work_t.reshape(work_t.size)
+    product = np.zeros((rows, cases if tiled else 0), operator.dtype)
+    product_flat = product.reshape(product.size)
+    operator_flat = operator.reshape(operator.size)
+    s_force_t = np.zeros((rows, cases if tiled else 0))
+    for b in range(real if tiled else 0):
+        s_force_t[:, b] = s_force[b]
+    s_force_flat = s_force_t.reshape(s_force_t.size)
     bh2 = beta * h * h
     times = np.empty(STIFFNESS_BLOCK)
-    k_block = np.empty((cases * n_g, STIFFNESS_BLOCK))
+    k_block = np.empty((real * n_g, STIFFNESS_BLOCK))
     block_first = 0
     block_end = 0
     # Integer division is slow next to a step, so the positions in the output grid, the
@@ -264,19 +344,28 @@ def run(
                 and 0 <= filter_sample - out_first < out_a.shape[1]):  # fmt: skip
             # the last taps steps, oldest first: rows slot + 1 … taps − 1, then 0 … slot
             older = taps - 1 - slot
-            for k in range(filtered.size):
-                filtered[k] = 0.0
-            for p in range(older):
-                w = fir_rev[p]
-                past = history[slot + 1 + p]
+            if tiled:
+                window = history.reshape(history.size)
+                stride = filtered.size
+                for k in range(0, stride, TILE * TILE):
+                    accumulate(fir_rev, 0, 1, 0, window, (slot + 1) * stride + k, stride, TILE,
+                               older, filtered, k, TILE, False)  # fmt: skip
+                    accumulate(fir_rev, older, 1, 0, window, k, stride, TILE, slot + 1,
+                               filtered, k, TILE, True)  # fmt: skip
+            else:
                 for k in range(filtered.size):
-                    filtered[k] += w * past[k]
-            for p in range(older, taps):
-                w = fir_rev[p]
-                past = history[p - older]
-                for k in range(filtered.size):
-                    filtered[k] += w * past[k]
-            for b in range(cases):
+                    filtered[k] = 0.0
+                for p in range(older):
+                    w = fir_rev[p]
+                    past = history[slot + 1 + p]
+                    for k in range(filtered.size):
+                        filtered[k] += w * past[k]
+                for p in range(older, taps):
+                    w = fir_rev[p]
+                    past = history[p - older]
+                    for k in range(filtered.size):
+                        filtered[k] += w * past[k]
+            for b in range(real):
                 for j in range(n):
                     out_a[b, filter_sample - out_first, j] = filtered[j * cases + b]
         if phase == 0:
@@ -301,9 +390,9 @@ def run(
                     return step, b
             row = sample - out_first
             if sample < n_out and 0 <= row < out_q.shape[1]:
-                _deflections(q, g_idx, g_val, delta)
-                _deflections(v, g_idx, g_val, rate)
-                for b in range(cases):
+                _deflections(q, g_idx, g_val, delta, g_dense)
+                _deflections(v, g_idx, g_val, rate, g_dense)
+                for b in range(real):
                     for j in range(n):
                         out_q[b, row, j] = q[j, b]
                         out_v[b, row, j] = v[j, b]
@@ -324,8 +413,12 @@ def run(
                             pitch, period, table_of, u_lo, du, npts, tables, dmg_ptr,
                             dmg_teeth, dmg_zero, dmg_tooth, dmg_table, same, ripple)  # fmt: skip
         column = step + 1 - block_first
-        _deflections(q, g_idx, g_val, delta)
-        for b in range(cases):
+        _deflections(q, g_idx, g_val, delta, g_dense)
+        if tiled:
+            _tiled_product(z_flat, v_half_flat, k_block, column, k_now, k_ref, delta,
+                           work_t, work_flat, operator_flat, product, product_flat,
+                           s_force_flat, a_new, a_new_flat, ext_cols, ext_force, step)  # fmt: skip
+        for b in range(0 if tiled else cases):
             wb = work[b]
             for j in range(n):
                 wb[j] = z[j, b]

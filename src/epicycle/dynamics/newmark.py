@@ -247,12 +247,18 @@ def run_newmark(model, t0, n_out, choice, q0, v0, rigid, progress, chunk_s, fs_h
 
 def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chunk_s, fs_hz,
                       fir, limits, ripple_amplitude=0.0, ripple_hz=1.0,
-                      precision="mixed", sink=None):  # fmt: skip
+                      precision="mixed", sink=None, tiled=False):  # fmt: skip
     """Step the cases of ``models`` (one :func:`lockstep_key`; initial states ``q0s``,
     ``v0s``, rigid-body modes ``rigids``, divergence ``limits``) in lock-step in one
     compiled kernel; returns their displacements, velocities, accelerations and mesh
-    forces, each an array (case, sample, ·), and the stepping's wall time. Each case's
-    results are bit for bit those of a batch of one.
+    forces, each an array (case, sample, ·), and the stepping's wall time.
+
+    Untiled, each case's results are bit for bit those of a batch of one (``simulate``'s).
+    ``tiled``: the product, the filter and the mesh deflections vectorised over the cases
+    (:mod:`epicycle.dynamics.tile`; the state padded to a multiple of the tile's TILE
+    cases, see :func:`~epicycle.dynamics.kernel.run`); each case's results are then bit
+    for bit the same in any tiled batch, whatever its width, its place in it and the other
+    cases, and differ from the untiled ones by the rounding of the product's sums.
 
     With ``sink``, the outputs are kept in a window of about one chunk (``chunk_s``) and
     handed over as they are final: ``sink(first_sample, q, v, a, mesh_force)`` with the
@@ -261,8 +267,11 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
     None. The numbers are the same either way: the kernel computes them the same, only
     where it puts them differs."""
     from epicycle.dynamics.kernel import run, start
+    from epicycle.dynamics.tile import TILE
 
-    cases = len(models)
+    real = len(models)
+    # the kernel's columns: a tiled batch is padded with cases that stay at rest
+    cases = -(-real // TILE) * TILE if tiled else real
     keys = {lockstep_key(model, choice, precision) for model in models}
     if len(keys) != 1:
         raise SimulationArgumentError("the cases of one batch must share a lockstep_key")
@@ -273,7 +282,7 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
     # the kernel's state: one column per case (see kernel.run)
     width = max(0 if r is None else n for r in rigids)
     rigid_vec, rigid_m = np.zeros((width, cases)), np.zeros((width, cases))
-    for b, rigid in enumerate(rigids):
+    for b, rigid in enumerate(rigids):  # the padding's columns stay zero
         if rigid is not None:
             rigid_vec[:, b], rigid_m[:, b] = rigid, arrays[b].m_diag * rigid
     dtype = PRECISIONS[precision]
@@ -281,38 +290,39 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
                  for m, x in zip(models, arrays, strict=True)]  # fmt: skip
     operator = operators[0][1]
     s_force = np.stack([o[0] for o in operators])
-    offset = np.ascontiguousarray(np.stack([o[2] for o in operators], axis=1))
-    q = np.ascontiguousarray(np.array(q0s, dtype=float).T)
-    v = np.ascontiguousarray(np.array(v0s, dtype=float).T)
-    a = np.empty((n, cases))
+    offset, q, v, a = (np.zeros((n, cases)) for _ in range(4))
+    offset[:, :real] = np.stack([o[2] for o in operators], axis=1)
+    q[:, :real] = np.array(q0s, dtype=float).T
+    v[:, :real] = np.array(v0s, dtype=float).T
     # the filter history, rows padded like the operators', in the precision of the product
-    ring = np.empty((fir.size, s_force.shape[1], cases), dtype)
-    k_now = np.empty((cases, n_g))
+    ring = np.zeros((fir.size, s_force.shape[1], cases), dtype)
+    k_now = np.empty((real, n_g))
     g_idx, g_val, k_ref = arrays[0].g_idx, arrays[0].g_val, arrays[0].k_ref
-    for b in range(cases):
+    for b in range(real):
         a_start, ring_start = np.empty(n), np.empty(ring.shape[:2], dtype)
         start(t0, choice.step_s, q[:, b].copy(), v[:, b].copy(), a_start, ring_start, k_now[b],
               g_idx, g_val, k_ref, *_operators(models[b], arrays[b], None, 0.0),
               (*arrays[b].tables, ripple))  # fmt: skip
         a[:, b], ring[:, :, b] = a_start, ring_start
     c_mesh = np.stack([model.mesh_damping for model in models])
-    limit = np.array(limits, dtype=float)
+    limit = np.full(cases, np.inf)
+    limit[:real] = limits
     delay = (fir.size - 1) // 2
     total = (n_out - 1) * choice.substeps + delay
     chunk = max(1, round(chunk_s * fs_hz) * choice.substeps)
     rows = n_out if sink is None else min(n_out, window_rows(chunk, delay, choice.substeps))
-    out = [np.empty((cases, rows, n)), np.empty((cases, rows, n)), np.empty((cases, rows, n)),
-           np.empty((cases, rows, n_g))]  # fmt: skip
+    out = [np.empty((real, rows, n)), np.empty((real, rows, n)), np.empty((real, rows, n)),
+           np.empty((real, rows, n_g))]  # fmt: skip
     base = 0  # the sample in the first row of ``out``
 
     ext_cols, ext_force = _external_forces(models, t0, choice, total + 1, s_force.shape[1])
-    handed_over = np.empty((cases, 0, n))  # a streamed run's last displacements handed over
+    handed_over = np.empty((real, 0, n))  # a streamed run's last displacements handed over
 
     def advance(first: int, last: int) -> None:
         status, case = run(t0, choice.step_s, choice.beta, first, last, choice.substeps,
                            n_out, base, q, v, a, ring, k_now, g_idx, g_val, c_mesh, k_ref,
                            s_force, operator, offset, plan, fir, rigid_vec, rigid_m, *out,
-                           limit, ext_cols, ext_force)  # fmt: skip
+                           limit, ext_cols, ext_force, tiled)  # fmt: skip
         if status >= 0:
             # the samples written before the trip (a streamed run: with the chunk handed
             # over last), for what grew and how fast
@@ -320,7 +330,7 @@ def run_newmark_batch(models, t0, n_out, choice, q0s, v0s, rigids, progress, chu
             written = np.concatenate([handed_over[case], written])
             error = growth_error(models[case], t0 + status * choice.step_s, fs_hz,
                                  choice.step_s, written)  # fmt: skip
-            if cases > 1:
+            if real > 1:
                 error = SimulationError(f"case {case} of the batch: {error}")
             raise error
 

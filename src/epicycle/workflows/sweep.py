@@ -1,15 +1,18 @@
 """Simulated datasets at scale: every combination of faults and operating points, run here
-or on a dask.distributed cluster (one task per simulation, :mod:`~epicycle.workflows.cluster`),
-one labelled HDF5 record per case and a manifest (and, asked for, one Zarr store and a
-Parquet manifest: :mod:`~epicycle.workflows.dataset`).
+or on a dask.distributed cluster (one task per batch of simulations,
+:mod:`~epicycle.workflows.cluster`), one labelled HDF5 record per case and a manifest (and,
+asked for, one Zarr store and a Parquet manifest: :mod:`~epicycle.workflows.dataset`).
 
 A sweep is the Cartesian product of its faults (``None`` is the healthy set), input
 speeds, load torques, SNRs and noise repetitions. Each (fault, speed, load) is simulated
 once; its SNR and seed variants are that response with different measurement noise
 (:meth:`~epicycle.dynamics.response.Response.with_noise`), so they cost a file each, not a
-simulation. ``manifest.csv`` has one row per record with the labels a classifier or a
-diagnosis study needs: the fault, the damaged member (a planet's group, ``"p1"``) and its
-stage(s), and the operating point.
+simulation. The simulations step in fixed batches of up to :data:`BATCH` cases
+(:func:`sweep_batches`, :func:`~epicycle.dynamics.batch.simulate_batch`), each case's
+response the same bit for bit in any batch: the records do not depend on the batches, the
+worker count or the order the tasks run in. ``manifest.csv`` has one row per record with
+the labels a classifier or a diagnosis study needs: the fault, the damaged member (a
+planet's group, ``"p1"``) and its stage(s), and the operating point.
 
 The workers send each simulation's records back and this process alone writes them, each
 whole or not at all: a record on disk is always whole, the workers need no shared file
@@ -67,10 +70,13 @@ from epicycle.workflows.dataset import (
 )
 
 __all__ = [
-    "SweepCase", "SweepError", "SweepInterruptedError", "SweepResult", "SweepSpec", "check_sweep",
-    "fault_labels",
-    "run_sweep", "sweep_cases", "undiagnosable_speeds",
+    "BATCH", "SweepCase", "SweepError", "SweepInterruptedError", "SweepResult", "SweepSpec",
+    "check_sweep", "fault_labels", "run_sweep", "sweep_batches", "sweep_cases",
+    "undiagnosable_speeds",
 ]  # fmt: skip
+
+#: Simulations of one task, stepped together (the batched kernel's tile of cases).
+BATCH = 8
 
 MANIFEST = "manifest.csv"
 #: The gear set and the sweep spec a directory's records were made with (for ``resume``).
@@ -211,6 +217,20 @@ def sweep_cases(spec: SweepSpec) -> list[SweepCase]:
     return [SweepCase(i, f, s, t, noise) for i, (f, s, t) in enumerate(grid)]
 
 
+def sweep_batches(cases: Sequence[SweepCase]) -> list[tuple[SweepCase, ...]]:
+    """``cases`` in batches of at most :data:`BATCH`, a task each: sorted by speed (cases
+    at one speed share their healthy meshes' stiffness lookups), then load and index, and
+    cut in runs of ``BATCH``. Fixed by the cases alone.
+
+    >>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1"], speeds_rpm=[700, 500],
+    ...                  loads_nm=[200], duration_s=0.2)
+    >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec))]
+    [[1, 3, 0, 2]]
+    """
+    ordered = sorted(cases, key=lambda c: (c.speed_rpm, c.load_nm, c.index))
+    return [tuple(ordered[i : i + BATCH]) for i in range(0, len(ordered), BATCH)]
+
+
 def fault_labels(fault: Fault | None, gearset: GearSet) -> tuple[str, str]:
     """(damaged member, stage) of a fault: a planet's group (``"p1"``) or the central
     member (``"s2"``, ``"r"``), and the stage(s) it meshes in (``"1"``, ``"1+2"``); a
@@ -274,25 +294,49 @@ def _case_rows(case: SweepCase, gearset: GearSet, spec: SweepSpec,
     ]  # fmt: skip
 
 
-def _simulate_case(case: SweepCase, gearset: GearSet, spec: SweepSpec,
-                   channels: list[str]) -> list[tuple[str, bytes]]:  # fmt: skip
-    """Run one simulation (on a worker) and give its records back as (file name, HDF5
-    bytes): the sweep's own process writes them, so the workers need no access to its
-    directory and a worker that dies leaves nothing behind."""
+def _responses(batch: tuple[SweepCase, ...], gearset: GearSet, spec: SweepSpec) -> list:
+    """The responses of a batch of simulations, stepped together."""
+    from epicycle.dynamics.batch import BatchCase, simulate_batch
+
+    cases = []
+    for case in batch:
+        gs = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
+        cases.append(BatchCase(gs, [] if case.fault is None else [parse_fault(case.fault, gs)]))
+    return simulate_batch(cases, spec.duration_s, fs_hz=spec.fs_hz, settle_s=spec.settle_s,
+                          max_batch=len(cases))  # fmt: skip
+
+
+def _simulate_cases(batch: tuple[SweepCase, ...], gearset: GearSet, spec: SweepSpec,
+                    channels: list[str]) -> list[list[tuple[str, bytes]] | Exception]:  # fmt: skip
+    """Run a batch of simulations (on a worker) and give each case's records back as (file
+    name, HDF5 bytes), or the error that stopped it: the sweep's own process writes them,
+    so the workers need no access to its directory and a worker that dies leaves nothing
+    behind. If the batch fails, its cases are run one by one (a case's response is the same
+    in any batch), so that one failing case does not take the others with it."""
     import tempfile
 
-    from epicycle.dynamics.integrate import simulate
-
-    gs = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
-    faults = [] if case.fault is None else [parse_fault(case.fault, gs)]
-    response = simulate(gs, spec.duration_s, fs_hz=spec.fs_hz, faults=faults,
-                        settle_s=spec.settle_s)  # fmt: skip
-    records = []
+    try:
+        responses: list = _responses(batch, gearset, spec)
+    except Exception:
+        if len(batch) == 1:
+            raise
+        responses = []
+        for case in batch:
+            try:
+                responses += _responses((case,), gearset, spec)
+            except Exception as error:  # reported for this case alone
+                responses.append(error)
+    records: list[list[tuple[str, bytes]] | Exception] = []
     with tempfile.TemporaryDirectory(prefix="epicycle-sweep-") as scratch:
-        for (snr, seed), name in zip(case.noise, case.record_names, strict=True):
-            path = response.with_noise(snr, seed).save(Path(scratch) / name, channels,
-                                                       states=False)  # fmt: skip
-            records.append((name, path.read_bytes()))
+        for case, response in zip(batch, responses, strict=True):
+            if isinstance(response, Exception):
+                records.append(response)
+                continue
+            records.append([])
+            for (snr, seed), name in zip(case.noise, case.record_names, strict=True):
+                path = response.with_noise(snr, seed).save(Path(scratch) / name, channels,
+                                                           states=False)  # fmt: skip
+                records[-1].append((name, path.read_bytes()))
     return records
 
 
@@ -500,23 +544,30 @@ def _run(gearset: GearSet, spec: SweepSpec, channels: list[str], cases: list[Swe
                 if name in before:
                     with _uninterrupted():
                         store.add(out / name)
-        simulate_case = functools.partial(_simulate_case, gearset=gearset, spec=spec,
-                                          channels=channels)  # fmt: skip
-        results = completed(simulate_case, todo, client, name="epicycle-sweep")
+        simulate_cases = functools.partial(_simulate_cases, gearset=gearset, spec=spec,
+                                           channels=channels)  # fmt: skip
+        # the batches of the whole sweep, less what is finished: fixed by the grid
+        batches = [b for b in (tuple(c for c in batch if c.index not in finished)
+                               for batch in sweep_batches(cases)) if b]  # fmt: skip
+        results = completed(simulate_cases, batches, client, name="epicycle-sweep")
         with contextlib.closing(results):
-            for case, records, error in results:
+            for batch, records_of, error in results:
                 if error is not None:
-                    failures.append((case, error))
+                    failures.extend((case, error) for case in batch)
                     continue
-                with _uninterrupted():
-                    for name, image in records:
-                        with atomic_write(out / name) as partial:
-                            partial.write_bytes(image)
-                        if store is not None:
-                            store.add(out / name)
-                    finished.add(case.index)
-                if progress is not None:
-                    progress(len(finished) - kept, len(todo))
+                for case, records in zip(batch, records_of, strict=True):
+                    if isinstance(records, Exception):
+                        failures.append((case, records))
+                        continue
+                    with _uninterrupted():
+                        for name, image in records:
+                            with atomic_write(out / name) as partial:
+                                partial.write_bytes(image)
+                            if store is not None:
+                                store.add(out / name)
+                        finished.add(case.index)
+                    if progress is not None:
+                        progress(len(finished) - kept, len(todo))
     except KeyboardInterrupt:
         interrupted = True
     rows = [row for c in cases if c.index in finished for row in rows_of[c.index]]
@@ -554,9 +605,10 @@ def run_sweep(
         Where the records and the manifest go (created if missing).
     workers
         Start a local dask.distributed cluster of this many worker processes (one thread
-        each) and run one task per simulation on it. Its workers are forked from this
-        process on Linux (they start with the simulator imported here) and spawned
-        elsewhere: a script calling this needs the ``if __name__ == "__main__":`` guard.
+        each) and run one task per batch of simulations (:func:`sweep_batches`) on it.
+        Its workers are forked from this process on Linux (they start with the simulator
+        imported here) and spawned elsewhere: a script calling this needs the
+        ``if __name__ == "__main__":`` guard.
     scheduler
         Or run the tasks on an existing cluster: its scheduler's address. Without
         either, the simulations run here, one after another.
@@ -575,9 +627,11 @@ def run_sweep(
         Called with (simulations done, simulations to run) as they finish.
 
     Every simulation runs with one BLAS thread, and its records are the same bit for
-    bit wherever it ran. The records are written by this process alone, each whole or
-    not at all. A task whose worker dies is run on another; one that fails for good
-    leaves the others to finish.
+    bit wherever it ran and whichever cases shared its batch (they agree with
+    :func:`~epicycle.dynamics.integrate.simulate` to the batch's stated tolerance, see
+    :func:`~epicycle.dynamics.batch.simulate_batch`). The records are written by this
+    process alone, each whole or not at all. A task whose worker dies is run on another;
+    one that fails for good leaves the others to finish.
 
     Raises
     ------
