@@ -5,11 +5,15 @@ from __future__ import annotations
 import pytest
 
 from epicycle.workflows import cluster
-from epicycle.workflows.cluster import ClusterError, completed, connected
+from epicycle.workflows.cluster import ClusterError, completed, connected, local_cluster
 
 
 def _inverse(x: float) -> float:
     return 1.0 / x
+
+
+def _bytes(size: int) -> bytes:
+    return bytes(size)
 
 
 def _blas_threads(_: object) -> list[int]:
@@ -46,6 +50,21 @@ def test_tasks_on_a_local_cluster_run_on_one_blas_thread_and_report_errors():
     assert isinstance(results[0.0][1], ZeroDivisionError)
     assert error is None
     assert threads and set(threads) == {1}
+
+
+def test_workers_forked_after_a_cluster_has_run_send_results_over_the_offload_size():
+    # distributed (de)serialises a message over distributed.comm.offload in a thread pool;
+    # a worker forked from a process that had started that pool's thread (as any cluster's
+    # scheduler here does at its first task) once waited for ever on such a result
+    import dask
+    from dask.utils import parse_bytes
+    from distributed import Client
+
+    size = parse_bytes(dask.config.get("distributed.comm.offload")) + 2**20
+    for _ in range(2):  # the second cluster's workers are forked after the first ran
+        with local_cluster(2) as workers, Client(workers, set_as_default=False) as client:
+            futures = [client.submit(_bytes, size, pure=False) for _ in range(2)]
+            assert [len(f.result(timeout=30)) for f in futures] == [size, size]
 
 
 def test_a_scheduler_that_cannot_be_reached_is_named(monkeypatch):

@@ -21,7 +21,9 @@ anything half-done behind it, and a task run twice cannot race itself.
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
+import os
 import secrets
 import signal
 import sys
@@ -52,6 +54,16 @@ CLOSE_TIMEOUT_S = 10
 #: libraries are not safe to fork, Windows cannot). h5py and Zarr take their locks over
 #: a fork; the tasks set their own BLAS threads (:func:`on_one_blas_thread`).
 START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
+#: The thread pool distributed runs large messages' (de)serialisation in (over
+#: ``distributed.comm.offload``, 10 MiB) and its scheduler every graph's ordering. Its one
+#: thread starts in whichever process first offloads, so this process has it from the
+#: first task it gives a local cluster on. A fork copies the pool's note that it has an
+#: idle thread but not the thread: in a worker forked after that (a second cluster in this
+#: process, a worker restarted after one died) the pool never runs what it is given, and
+#: the worker's first result over 10 MiB waits for ever, neither worker nor caller using a
+#: CPU (as a sweep of 20 s records in batches did). :func:`_fresh_offload_pool` gives each
+#: forked process a pool of its own.
+_OFFLOAD_POOL = ("distributed.utils", "_offload_executor")
 #: What a local cluster does beside the tasks, cut down: on one worker it runs on the idle
 #: second core, on two it takes time from the simulations. The scheduler and the nannies
 #: live in this process, which also writes the records; their periodic checks took 4.7 %
@@ -127,10 +139,13 @@ def local_cluster(workers: int) -> Iterator[Any]:
     dashboard on any free port, quiet logs, :data:`ALLOWED_FAILURES` worker deaths per
     task and workers that leave Ctrl-C to it (:func:`dask_setup`), started by
     :data:`START_METHOD`; closed on exit. The settings hold for the cluster's life, so a
-    worker that dies is started again the same way."""
+    worker that dies is started again the same way. A forked worker gets distributed's
+    offload pool anew (:data:`_OFFLOAD_POOL`: the one it inherits may never run)."""
     import dask
     from distributed import LocalCluster
 
+    if START_METHOD == "fork":
+        _fork_hook()
     settings = {
         "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
         "distributed.worker.multiprocessing-method": START_METHOD,
@@ -153,6 +168,25 @@ def local_cluster(workers: int) -> Iterator[Any]:
             with _quiet():
                 cluster.sync(_stop_workers, cluster)
                 cluster.close(timeout=CLOSE_TIMEOUT_S)
+
+
+def _fresh_offload_pool() -> None:
+    """In a process just forked from this one: distributed's offload pool
+    (:data:`_OFFLOAD_POOL`) replaced by a new one, whose thread starts when it is first
+    given work."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    module, name = _OFFLOAD_POOL
+    utils = sys.modules.get(module)
+    if isinstance(getattr(utils, name, None), ThreadPoolExecutor):
+        setattr(utils, name, ThreadPoolExecutor(max_workers=1, thread_name_prefix="Dask-Offload"))
+
+
+@functools.cache
+def _fork_hook() -> None:
+    """:func:`_fresh_offload_pool` run in every process forked from this one (registered
+    once: a fork hook cannot be taken back, and it costs a forked process nothing else)."""
+    os.register_at_fork(after_in_child=_fresh_offload_pool)
 
 
 async def _stop_workers(cluster: Any) -> None:
