@@ -52,19 +52,21 @@ def test_tasks_on_a_local_cluster_run_on_one_blas_thread_and_report_errors():
     assert threads and set(threads) == {1}
 
 
-def test_workers_forked_after_a_cluster_has_run_send_results_over_the_offload_size():
-    # distributed (de)serialises a message over distributed.comm.offload in a thread pool;
-    # a worker forked from a process that had started that pool's thread (as any cluster's
-    # scheduler here does at its first task) once waited for ever on such a result
+def test_workers_forked_after_a_task_send_results_over_the_offload_size():
+    # distributed (de)serialises a message over distributed.comm.offload in a thread pool,
+    # whose thread the scheduler (here, in this process) starts at its first task; a
+    # worker forked after that (one that died, started again) once waited for ever to
+    # send such a result
     import dask
     from dask.utils import parse_bytes
     from distributed import Client
 
     size = parse_bytes(dask.config.get("distributed.comm.offload")) + 2**20
-    for _ in range(2):  # the second cluster's workers are forked after the first ran
-        with local_cluster(2) as workers, Client(workers, set_as_default=False) as client:
+    with local_cluster(2) as workers, Client(workers, set_as_default=False) as client:
+        for _ in range(2):  # the second time, from workers forked after the first tasks
             futures = [client.submit(_bytes, size, pure=False) for _ in range(2)]
             assert [len(f.result(timeout=30)) for f in futures] == [size, size]
+            client.restart()
 
 
 def test_a_scheduler_that_cannot_be_reached_is_named(monkeypatch):

@@ -16,9 +16,13 @@ from epicycle.io.records import read_signal
 from epicycle.workflows import cluster
 from epicycle.workflows.cluster import ClusterError
 from epicycle.workflows.sweep import (
+    BATCH,
+    BATCH_RECORD_BYTES,
+    BATCH_RESPONSE_BYTES,
     MANIFEST,
     SweepError,
     SweepSpec,
+    batch_size,
     check_sweep,
     fault_labels,
     run_sweep,
@@ -47,6 +51,29 @@ def test_each_fault_and_operating_point_is_one_simulation_with_its_noise_variant
     assert len(names) == len(set(names)) == 12
     assert names[3] == "0001_healthy_700rpm_200Nm_clean_s0.h5"
     assert names[-1] == "0003_missing_tooth-p1_1_700rpm_200Nm_snr10_s1.h5"
+
+
+def test_a_tasks_records_and_responses_stay_under_their_bounds_in_bytes(li2017):
+    from epicycle.dynamics.assembly import GearSetModel
+
+    channels = ["rot_acc:r"]
+    # 20 s at 5120 Hz: 102400 samples, a time and a channel of 8 bytes each, per record
+    record = 102400 * 8 * 2
+    short = SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], snr_db=[None, 0], duration_s=20)
+    assert batch_size(li2017, short, channels) == BATCH
+    # 1 + 4 × 4 noisy records a case: the records are the bound
+    noisy = short.model_copy(update={"snr_db": [None, 0, 5, 10, 20], "repeats": 4})
+    size = batch_size(li2017, noisy, channels)
+    assert size * 17 * record <= BATCH_RECORD_BYTES < (size + 1) * 17 * record
+    # 60 s: the responses are (displacement, velocity and acceleration of every DOF and
+    # each mesh's force, 8 bytes each, per sample of the settling and the record)
+    model = GearSetModel(li2017)
+    long = short.model_copy(update={"duration_s": 60})
+    size = batch_size(li2017, long, channels)
+    states = round(60.05 * 5120) * 8 * (3 * model.n_dof + model.mesh_gradients.shape[0])
+    assert size * states <= BATCH_RESPONSE_BYTES < (size + 1) * states
+    # a case alone over either bound
+    assert batch_size(li2017, short.model_copy(update={"duration_s": 600}), channels) == 1
 
 
 def test_labels_name_the_damaged_member_and_its_stage(li2017):

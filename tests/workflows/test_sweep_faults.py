@@ -22,13 +22,15 @@ from distributed.diagnostics.plugin import WorkerPlugin
 
 from epicycle.io.records import read_signal
 from epicycle.workflows import sweep
-from epicycle.workflows.cluster import local_cluster
+from epicycle.workflows.cluster import completed, local_cluster
 from epicycle.workflows.dataset import MANIFEST_PARQUET, PARTIAL_STORE, STORE
 from epicycle.workflows.sweep import (
     MANIFEST,
     SweepError,
     SweepInterruptedError,
     SweepSpec,
+    batch_size,
+    check_sweep,
     run_sweep,
 )
 
@@ -135,6 +137,26 @@ def test_a_worker_that_dies_has_its_simulation_run_on_another(li2017, tmp_path, 
     assert marker.exists(), "no worker died: the test tested nothing"
     assert (result.simulations, len(result.rows)) == (2, 4)
     assert_same_records(tmp_path / "faulty", references(SMALL))
+
+
+def test_cases_whose_records_pass_a_tasks_bytes_go_in_smaller_batches_with_the_same_records(
+    li2017, tmp_path, monkeypatch, references, assert_same_records
+):
+    spec = SweepSpec.checked(**SMALL, **SHORT)
+    channels, cases, _ = check_sweep(li2017, spec, tmp_path)
+    assert batch_size(li2017, spec, channels) >= len(cases)  # one task, unbounded
+    monkeypatch.setattr(sweep, "BATCH_RECORD_BYTES", 1)  # less than one case's records
+    tasks = []
+
+    def recorded(function, batches, client, **settings):
+        tasks.extend(len(batch) for batch in batches)
+        return completed(function, batches, client, **settings)
+
+    monkeypatch.setattr(sweep, "completed", recorded)
+    result = run_sweep(li2017, spec, tmp_path, workers=2)
+    assert tasks == [1, 1]
+    assert result.simulations == 2
+    assert_same_records(tmp_path, references(SMALL))
 
 
 def test_an_interrupted_sweep_keeps_what_it_finished_and_its_resume_completes_it(

@@ -7,10 +7,11 @@ A sweep is the Cartesian product of its faults (``None`` is the healthy set), in
 speeds, load torques, SNRs and noise repetitions. Each (fault, speed, load) is simulated
 once; its SNR and seed variants are that response with different measurement noise
 (:meth:`~epicycle.dynamics.response.Response.with_noise`), so they cost a file each, not a
-simulation. The simulations step in fixed batches of up to :data:`BATCH` cases
-(:func:`sweep_batches`, :func:`~epicycle.dynamics.batch.simulate_batch`), each case's
-response the same bit for bit in any batch: the records do not depend on the batches, the
-worker count or the order the tasks run in. ``manifest.csv`` has one row per record with
+simulation. The simulations step in batches of up to :data:`BATCH` cases, fewer when their
+records or responses would pass a bound in bytes (:func:`batch_size`, :func:`sweep_batches`,
+:func:`~epicycle.dynamics.batch.simulate_batch`), each case's response the same bit for bit
+in any batch: the records do not depend on the batches, the worker count or the order the
+tasks run in. ``manifest.csv`` has one row per record with
 the labels a classifier or a diagnosis study needs: the fault, the damaged member (a
 planet's group, ``"p1"``) and its stage(s), and the operating point.
 
@@ -70,13 +71,22 @@ from epicycle.workflows.dataset import (
 )
 
 __all__ = [
-    "BATCH", "SweepCase", "SweepError", "SweepInterruptedError", "SweepResult", "SweepSpec",
-    "check_sweep", "fault_labels", "run_sweep", "sweep_batches", "sweep_cases",
-    "undiagnosable_speeds",
+    "BATCH", "BATCH_RECORD_BYTES", "BATCH_RESPONSE_BYTES", "SweepCase", "SweepError",
+    "SweepInterruptedError", "SweepResult", "SweepSpec", "batch_size", "check_sweep",
+    "fault_labels", "run_sweep", "sweep_batches", "sweep_cases", "undiagnosable_speeds",
 ]  # fmt: skip
 
-#: Simulations of one task, stepped together (the batched kernel's tile of cases).
+#: Simulations of one task at most, stepped together (the batched kernel's tile of cases).
 BATCH = 8
+#: Bytes of records one task sends back at most (their samples, times included): one
+#: message from its worker, held whole by the worker and by this process until written.
+#: 20 s records at 5120 Hz take 1.6 MB each: 8 cases of 2 records, 26 MB.
+BATCH_RECORD_BYTES = 64 * 2**20
+#: Bytes of responses one task's worker holds at once at most (every state of every
+#: sample, :func:`~epicycle.dynamics.integrate.estimate_run`): li2017 takes 108 MB for
+#: 20 s, so 8 cases of up to 24 s, fewer of longer records (a case alone when its own are
+#: more), well under a worker's share of a machine's memory.
+BATCH_RESPONSE_BYTES = 2**30
 
 MANIFEST = "manifest.csv"
 #: The gear set and the sweep spec a directory's records were made with (for ``resume``).
@@ -217,18 +227,47 @@ def sweep_cases(spec: SweepSpec) -> list[SweepCase]:
     return [SweepCase(i, f, s, t, noise) for i, (f, s, t) in enumerate(grid)]
 
 
-def sweep_batches(cases: Sequence[SweepCase]) -> list[tuple[SweepCase, ...]]:
-    """``cases`` in batches of at most :data:`BATCH`, a task each: sorted by speed (cases
-    at one speed share their healthy meshes' stiffness lookups), then load and index, and
-    cut in runs of ``BATCH``. Fixed by the cases alone.
+def batch_size(gearset: GearSet, spec: SweepSpec, channels: Sequence[str]) -> int:
+    """Simulations per task: :data:`BATCH`, or as many fewer (one at least) as keep a
+    task's records under :data:`BATCH_RECORD_BYTES` and its responses under
+    :data:`BATCH_RESPONSE_BYTES`. Every case of a sweep takes the same bytes (one gear
+    set, record length, channel list and list of noise variants), so this is fixed by the
+    spec.
+
+    >>> import epicycle
+    >>> li2017 = epicycle.load_preset("li2017")
+    >>> spec = SweepSpec(speeds_rpm=[700], loads_nm=[200], snr_db=[None, 0], duration_s=20)
+    >>> batch_size(li2017, spec, ["rot_acc:r"]), batch_size(li2017, spec.model_copy(
+    ...     update={"duration_s": 60}), ["rot_acc:r"])
+    (8, 3)
+    """
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.integrate import estimate_run
+    from epicycle.dynamics.stepping import choose_step
+
+    n_record = round(spec.duration_s * spec.fs_hz)
+    n_out = round(spec.settle_s * spec.fs_hz) + n_record
+    records = len(sweep_cases(spec)[0].noise) * 8 * n_record * (1 + len(channels))
+    model = GearSetModel(gearset)  # the states of any fault's model: same DOFs and meshes
+    choice = choose_step(model, spec.fs_hz, None, "fox-goodwin")  # simulate_batch's defaults
+    responses = estimate_run(model, n_out, choice.substeps, "fox-goodwin", True).memory_bytes
+    return max(1, min(BATCH, BATCH_RECORD_BYTES // records, BATCH_RESPONSE_BYTES // responses))
+
+
+def sweep_batches(cases: Sequence[SweepCase], size: int = BATCH) -> list[tuple[SweepCase, ...]]:
+    """``cases`` in batches of at most ``size`` (:func:`batch_size`), a task each: sorted
+    by speed (cases at one speed share their healthy meshes' stiffness lookups), then load
+    and index, and cut in runs of ``size``. Fixed by the cases and the size.
 
     >>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1"], speeds_rpm=[700, 500],
     ...                  loads_nm=[200], duration_s=0.2)
     >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec))]
     [[1, 3, 0, 2]]
+    >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec), 3)]
+    [[1, 3, 0], [2]]
     """
     ordered = sorted(cases, key=lambda c: (c.speed_rpm, c.load_nm, c.index))
-    return [tuple(ordered[i : i + BATCH]) for i in range(0, len(ordered), BATCH)]
+    return [tuple(ordered[i : i + size]) for i in range(0, len(ordered), size)]
 
 
 def fault_labels(fault: Fault | None, gearset: GearSet) -> tuple[str, str]:
@@ -546,9 +585,10 @@ def _run(gearset: GearSet, spec: SweepSpec, channels: list[str], cases: list[Swe
                         store.add(out / name)
         simulate_cases = functools.partial(_simulate_cases, gearset=gearset, spec=spec,
                                            channels=channels)  # fmt: skip
-        # the batches of the whole sweep, less what is finished: fixed by the grid
+        # the batches of the whole sweep, less what is finished: fixed by the spec
+        size = batch_size(gearset, spec, channels)
         batches = [b for b in (tuple(c for c in batch if c.index not in finished)
-                               for batch in sweep_batches(cases)) if b]  # fmt: skip
+                               for batch in sweep_batches(cases, size)) if b]  # fmt: skip
         results = completed(simulate_cases, batches, client, name="epicycle-sweep")
         with contextlib.closing(results):
             for batch, records_of, error in results:
