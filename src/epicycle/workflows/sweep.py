@@ -11,9 +11,9 @@ simulation. The simulations step in batches of up to :data:`BATCH` cases, fewer 
 records or responses would pass a bound in bytes (:func:`batch_size`, :func:`sweep_batches`,
 :func:`~epicycle.dynamics.batch.simulate_batch`), each case's response the same bit for bit
 in any batch: the records do not depend on the batches, the worker count or the order the
-tasks run in. ``manifest.csv`` has one row per record with
-the labels a classifier or a diagnosis study needs: the fault, the damaged member (a
-planet's group, ``"p1"``) and its stage(s), and the operating point.
+tasks run in. ``manifest.csv`` has one row per record with the labels a classifier or a
+diagnosis study needs: the fault, the damaged member (a planet's group, ``"p1"``) and its
+stage(s), and the operating point.
 
 The workers send each simulation's records back and this process alone writes them, each
 whole or not at all: a record on disk is always whole, the workers need no shared file
