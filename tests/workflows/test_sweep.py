@@ -24,8 +24,10 @@ from epicycle.workflows.sweep import (
     SweepSpec,
     batch_size,
     check_sweep,
+    fault_groups,
     fault_labels,
     run_sweep,
+    sweep_batches,
     sweep_cases,
 )
 
@@ -74,6 +76,26 @@ def test_a_tasks_records_and_responses_stay_under_their_bounds_in_bytes(li2017):
     assert size * states <= BATCH_RESPONSE_BYTES < (size + 1) * states
     # a case alone over either bound
     assert batch_size(li2017, short.model_copy(update={"duration_s": 600}), channels) == 1
+
+
+def test_each_batch_holds_cases_that_step_together(li2017):
+    # a missing tooth on p2r_1 lowers its mesh's peak stiffness, and so the scheme's K̂: a
+    # batch mixing it with the others would be stepped as two, each padded to eight cases
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.newmark import lockstep_key
+    from epicycle.dynamics.stepping import choose_step
+
+    spec = SweepSpec.checked(faults=["healthy", "missing_tooth:p1_1", "missing_tooth:p2r_1"],
+                             speeds_rpm=[500, 700], loads_nm=[200], **SHORT)  # fmt: skip
+
+    def key(case):
+        at = li2017.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
+        model = GearSetModel(at, [] if case.fault is None else [parse_fault(case.fault, at)])
+        return lockstep_key(model, choose_step(model, spec.fs_hz, None, "fox-goodwin"))
+
+    batches = sweep_batches(sweep_cases(spec), BATCH, fault_groups(li2017, spec))
+    assert sorted(len(batch) for batch in batches) == [2, 4]
+    assert all(len({key(case) for case in batch}) == 1 for batch in batches)
 
 
 def test_labels_name_the_damaged_member_and_its_stage(li2017):

@@ -9,7 +9,8 @@ once; its SNR and seed variants are that response with different measurement noi
 (:meth:`~epicycle.dynamics.response.Response.with_noise`), so they cost a file each, not a
 simulation. The simulations step in batches of up to :data:`BATCH` cases, fewer when their
 records or responses would pass a bound in bytes (:func:`batch_size`, :func:`sweep_batches`,
-:func:`~epicycle.dynamics.batch.simulate_batch`), each case's response the same bit for bit
+:func:`~epicycle.dynamics.batch.simulate_batch`), the faults that cannot share a batch apart
+(:func:`fault_groups`), each case's response the same bit for bit
 in any batch: the records do not depend on the batches, the worker count or the order the
 tasks run in. ``manifest.csv`` has one row per record with the labels a classifier or a
 diagnosis study needs: the fault, the damaged member (a planet's group, ``"p1"``) and its
@@ -73,7 +74,8 @@ from epicycle.workflows.dataset import (
 __all__ = [
     "BATCH", "BATCH_RECORD_BYTES", "BATCH_RESPONSE_BYTES", "SweepCase", "SweepError",
     "SweepInterruptedError", "SweepResult", "SweepSpec", "batch_size", "check_sweep",
-    "fault_labels", "run_sweep", "sweep_batches", "sweep_cases", "undiagnosable_speeds",
+    "fault_groups", "fault_labels", "run_sweep", "sweep_batches", "sweep_cases",
+    "undiagnosable_speeds",
 ]  # fmt: skip
 
 #: Simulations of one task at most, stepped together (the batched kernel's tile of cases).
@@ -254,10 +256,14 @@ def batch_size(gearset: GearSet, spec: SweepSpec, channels: Sequence[str]) -> in
     return max(1, min(BATCH, BATCH_RECORD_BYTES // records, BATCH_RESPONSE_BYTES // responses))
 
 
-def sweep_batches(cases: Sequence[SweepCase], size: int = BATCH) -> list[tuple[SweepCase, ...]]:
-    """``cases`` in batches of at most ``size`` (:func:`batch_size`), a task each: sorted
-    by speed (cases at one speed share their healthy meshes' stiffness lookups), then load
-    and index, and cut in runs of ``size``. Fixed by the cases and the size.
+def sweep_batches(
+    cases: Sequence[SweepCase], size: int = BATCH, groups: dict[str | None, int] | None = None
+) -> list[tuple[SweepCase, ...]]:
+    """``cases`` in batches of at most ``size`` (:func:`batch_size`), a task each: the
+    cases of each group of faults (``groups``: a fault's group, :func:`fault_groups`;
+    default, one group) apart, each group sorted by speed (cases at one speed share their
+    healthy meshes' stiffness lookups), then load and index, and cut in runs of ``size``.
+    Fixed by the cases, the size and the groups.
 
     >>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1"], speeds_rpm=[700, 500],
     ...                  loads_nm=[200], duration_s=0.2)
@@ -265,9 +271,46 @@ def sweep_batches(cases: Sequence[SweepCase], size: int = BATCH) -> list[tuple[S
     [[1, 3, 0, 2]]
     >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec), 3)]
     [[1, 3, 0], [2]]
+    >>> groups = {None: 0, "missing_tooth:p1_1": 1}
+    >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec), 8, groups)]
+    [[1, 0], [3, 2]]
     """
-    ordered = sorted(cases, key=lambda c: (c.speed_rpm, c.load_nm, c.index))
-    return [tuple(ordered[i : i + size]) for i in range(0, len(ordered), size)]
+    group_of = groups or {}
+    batches = []
+    for group in sorted({group_of.get(c.fault, 0) for c in cases}):
+        ordered = sorted((c for c in cases if group_of.get(c.fault, 0) == group),
+                         key=lambda c: (c.speed_rpm, c.load_nm, c.index))  # fmt: skip
+        batches += [tuple(ordered[i : i + size]) for i in range(0, len(ordered), size)]
+    return batches
+
+
+def fault_groups(gearset: GearSet, spec: SweepSpec) -> dict[str | None, int]:
+    """The faults of ``spec`` in groups that can step in one batch: a fault that changes
+    the kernel's operator (a missing tooth that lowers its mesh's peak stiffness, which
+    the constant stiffness K̂ of the scheme is made of:
+    :func:`~epicycle.dynamics.newmark.lockstep_key`) cannot share a batch with the other
+    faults, and a batch of them would be stepped as several, each padded to the tile's
+    eight cases. Found at the spec's first speed and load.
+
+    >>> import epicycle
+    >>> li2017 = epicycle.load_preset("li2017")
+    >>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1", "missing_tooth:p2r_1"],
+    ...                  speeds_rpm=[700], loads_nm=[200], duration_s=1)
+    >>> fault_groups(li2017, spec)
+    {None: 0, 'missing_tooth:p1_1': 0, 'missing_tooth:p2r_1': 1}
+    """
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.newmark import lockstep_key
+    from epicycle.dynamics.stepping import choose_step
+
+    at = gearset.with_operating(input_speed_rpm=spec.speeds_rpm[0], load_torque_nm=spec.loads_nm[0])
+    keys: dict[bytes, int] = {}
+    groups = {}
+    for fault in spec.faults:
+        model = GearSetModel(at, [] if fault is None else [parse_fault(fault, at)])
+        key = lockstep_key(model, choose_step(model, spec.fs_hz, None, "fox-goodwin"))
+        groups[fault] = keys.setdefault(key, len(keys))
+    return groups
 
 
 def fault_labels(fault: Fault | None, gearset: GearSet) -> tuple[str, str]:
@@ -586,9 +629,9 @@ def _run(gearset: GearSet, spec: SweepSpec, channels: list[str], cases: list[Swe
         simulate_cases = functools.partial(_simulate_cases, gearset=gearset, spec=spec,
                                            channels=channels)  # fmt: skip
         # the batches of the whole sweep, less what is finished: fixed by the spec
-        size = batch_size(gearset, spec, channels)
+        size, groups = batch_size(gearset, spec, channels), fault_groups(gearset, spec)
         batches = [b for b in (tuple(c for c in batch if c.index not in finished)
-                               for batch in sweep_batches(cases, size)) if b]  # fmt: skip
+                               for batch in sweep_batches(cases, size, groups)) if b]  # fmt: skip
         results = completed(simulate_cases, batches, client, name="epicycle-sweep")
         with contextlib.closing(results):
             for batch, records_of, error in results:
