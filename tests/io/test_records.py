@@ -410,8 +410,26 @@ def test_a_header_that_does_not_match_the_rows_is_rejected(tmp_path):
 def test_a_non_numeric_cell_is_reported(tmp_path):
     path = tmp_path / "x.csv"
     path.write_text("time_s,acc\n" + "".join(f"{i / FS},{i}\n" for i in range(30)) + "0.1,oops\n")
-    with pytest.raises(SignalInputError, match=r"cannot read it as a table of numbers: .*oops"):
+    with pytest.raises(SignalInputError, match=r"line 32: 'oops' in column 'acc' is not a number"):
         read_signal(path)
+
+
+def test_a_blank_cell_or_a_ragged_row_is_named_by_its_file_line_and_column_name(tmp_path):
+    # line 1 the header, 2 a comment, then rows with a blank line among them: the line
+    # numbers are the file's, as an editor shows them, and the column is named
+    rows = [f"{i / FS},{i},{-i}" for i in range(40)]
+    rows.insert(10, "")
+    blank, ragged = rows.copy(), rows.copy()
+    blank[30] = f"{29 / FS},,3"
+    ragged[30] = f"{29 / FS},1,2,3"
+    cases = ((blank, "line 33: an empty cell in column 'b' is not a number"),
+             (ragged, "line 33 holds 4 values where the rows above hold 3"))  # fmt: skip
+    for lines, says in cases:
+        path = tmp_path / "x.csv"
+        path.write_text("time_s,b,c\n# units: m/s2\n" + "\n".join(lines) + "\n")
+        assert path.read_text().splitlines()[32] == lines[30]
+        with pytest.raises(SignalInputError, match=rf"x\.csv: {says}"):
+            read_signal(path, channel="c")
 
 
 def test_an_empty_table_is_reported(tmp_path):
@@ -694,7 +712,8 @@ def test_generic_hdf5_reads_the_only_1d_dataset_with_fs_from_its_attribute(tmp_p
     assert list_channels(path) == ["run1/acc"]
     record = read_signal(path)
     assert record.channel == "run1/acc"
-    assert record.fs_hz == 25600.0 and record.fs_source == "the file"
+    assert record.fs_hz == 25600.0
+    assert record.fs_source == "attribute 'sampling_rate' of dataset '/run1/acc'"
     np.testing.assert_array_equal(record.x, x)
 
 
@@ -703,7 +722,31 @@ def test_generic_hdf5_fs_from_the_file_attribute(tmp_path):
     with h5py.File(path, "w") as f:
         f.create_dataset("acc", data=_samples())
         f.attrs["fs"] = 1000
-    assert read_signal(path, channel="/acc").fs_hz == 1000.0
+    record = read_signal(path, channel="/acc")
+    assert record.fs_hz == 1000.0 and record.fs_source == "attribute 'fs' of the file"
+
+
+@pytest.mark.parametrize(
+    ("store", "source"),
+    [
+        (lambda f: f["rig"].attrs.__setitem__("fs", 2048.0), "attribute 'fs' of group '/rig'"),
+        (lambda f: f["rig"].create_dataset("fs", data=2048.0), "dataset '/rig/fs'"),
+        (lambda f: f["rig"].create_dataset("Fs_Hz", data=[2048]), "dataset '/rig/Fs_Hz'"),
+        (lambda f: f.create_dataset("sampling_rate", data=2048), "dataset '/sampling_rate'"),
+    ],
+)
+def test_generic_hdf5_fs_from_an_enclosing_group_named_in_the_source(tmp_path, store, source):
+    # as the structs of a MAT file: an fs attribute of a group holding the channel, or a
+    # scalar fs dataset in one, the nearest first; the record says which
+    path = tmp_path / "x.h5"
+    with h5py.File(path, "w") as f:
+        f.create_dataset("rig/run1/acc", data=_samples())
+        f.attrs["fs"] = 1.0  # the file's own, farther out than any of the groups
+        store(f)
+        if source == "dataset '/sampling_rate'":
+            del f.attrs["fs"]
+    record = read_signal(path, channel="rig/run1/acc")
+    assert (record.fs_hz, record.fs_source) == (2048.0, source)
 
 
 def test_generic_hdf5_fs_from_a_time_dataset_beside_the_channel(tmp_path):
@@ -712,7 +755,8 @@ def test_generic_hdf5_fs_from_a_time_dataset_beside_the_channel(tmp_path):
         f.create_dataset("run/acc", data=_samples())
         f.create_dataset("run/time_s", data=_time(fs=4096.0))
     record = read_signal(path)
-    assert record.fs_hz == 4096.0 and record.fs_source == "the file"
+    assert record.fs_hz == 4096.0
+    assert record.fs_source == "time dataset '/run/time_s' (least-squares fit)"
 
 
 def test_a_time_dataset_of_another_length_is_rejected(tmp_path):
@@ -744,9 +788,8 @@ def test_generic_hdf5_with_several_datasets_needs_a_dataset_path(tmp_path):
         f.create_dataset("a", data=_samples())
         f.create_dataset("g/b", data=_samples(seed=1))
         f.create_dataset("m", data=np.ones((10, 10)))
-    with pytest.raises(
-        SignalInputError, match=r"holds 2 1-D numeric datasets, choose one: 'a', 'g/b'"
-    ):
+    choose = r"holds 2 1-D numeric datasets; choose one with channel= \('a', 'g/b'\)"
+    with pytest.raises(SignalInputError, match=choose):
         read_signal(path, fs=FS)
     with pytest.raises(
         SignalInputError, match=r"'m' is 2-D, shape \(10, 10\): neither axis is clearly time"
@@ -897,9 +940,8 @@ def test_a_tdms_file_with_several_channels_needs_group_slash_channel(tmp_path):
         "rig/acc": (x, {"wf_increment": 1 / FS}),
         "rig/tacho": (-x, {"wf_increment": 1 / FS}),
     })  # fmt: skip
-    with pytest.raises(
-        SignalInputError, match=r"holds 2 channels, choose one: 'rig/acc', 'rig/tacho'"
-    ):
+    choose = r"holds 2 channels; choose one with channel= \('rig/acc', 'rig/tacho'\)"
+    with pytest.raises(SignalInputError, match=choose):
         read_signal(path)
     np.testing.assert_array_equal(read_signal(path, channel="rig/tacho").x, -x)
     with pytest.raises(SignalInputError, match=r"no channel 'acc'; channels: 'rig/acc'"):

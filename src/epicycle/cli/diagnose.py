@@ -122,11 +122,32 @@ def diagnose(
         Path | None,
         typer.Option(help="Record of the healthy machine (same speed, channel and fs)."),
     ] = None,
+    baseline_channel: Annotated[
+        str | None,
+        typer.Option(
+            help="The baseline's column, variable or channel (default: the record's channel "
+            "name, or --channel)."
+        ),
+    ] = None,
     tacho: Annotated[
         str | None,
         typer.Option(help="Tacho channel of the input member in the same file(s): order track."),
     ] = None,
     pulses_per_rev: Annotated[int, typer.Option(help="Tacho pulses per revolution.", min=1)] = 1,
+    tacho_threshold: Annotated[
+        float | None,
+        typer.Option(
+            help="Level a tacho pulse's rising edge crosses (default: the middle of its range)."
+        ),
+    ] = None,
+    tacho_hysteresis: Annotated[
+        float | None,
+        typer.Option(
+            help="How far below --tacho-threshold the tacho must fall before the next edge "
+            "counts (default: a tenth of its range); raise it for a noisy tacho.",
+            min=0.0,
+        ),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     report: Annotated[
         Path | None,
@@ -151,6 +172,9 @@ def diagnose(
     from epicycle.report import Provenance, ReportExistsError, report_files, write_report
 
     check_operating(speed)
+    if tacho is None and (tacho_threshold is not None or tacho_hysteresis is not None):
+        raise fail("--tacho-threshold and --tacho-hysteresis need a --tacho")
+    edges = {"threshold": tacho_threshold, "hysteresis": tacho_hysteresis}
     if report is not None:
         check_output_directory(report, option="--report")
         if not force:
@@ -158,13 +182,13 @@ def diagnose(
             if clashes:
                 raise fail(f"{report} already holds a report ({', '.join(clashes)}); "
                            "pass --force to overwrite it")  # fmt: skip
+    if baseline_channel is not None and baseline is None:
+        raise fail("--baseline-channel needs a --baseline")
     text = {"delimiter": delimiter, "decimal": decimal}
     try:
         record = read_signal(signal, channel=channel, fs=fs, **text)
         reference = (
-            read_signal(
-                baseline, channel=record.channel if channel is None else channel, fs=fs, **text
-            )
+            _read_baseline(baseline, baseline_channel, record, channel, fs, text)
             if baseline is not None
             else None
         )
@@ -182,7 +206,8 @@ def diagnose(
     speed, speed_source = diagnosis_speed_rpm(record, reference, speed)
     for path, train, rec in ((signal, pulses, record), (baseline, base_pulses, reference)):
         if train is not None:
-            _check_tacho_speed(path, tacho, train, rec.fs_hz, pulses_per_rev, speed, speed_source)
+            _check_tacho_speed(path, tacho, train, rec.fs_hz, pulses_per_rev, speed, speed_source,
+                               edges)  # fmt: skip
     gs = at_operating(gs, speed)
     if tacho is None:  # with a tacho the speed, and so the length needed, follow from it
         for rec in (record, reference):
@@ -193,7 +218,9 @@ def diagnose(
     # copy made beside the record as read, which is then freed, and so is the tacho (an
     # hour of a channel is 147 MB). The pops run left to right as the arguments are made.
     provenance = Provenance.of(
-        record=record, channel=channel, baseline=reference, gearset=gs,
+        record=record, channel=channel, baseline=reference, baseline_channel=baseline_channel,
+        tacho_edges=edges,
+        gearset=gs,
         gearset_origin=gs_origin, speed_rpm=speed, speed_source=speed_source,
         tacho=tacho, pulses_per_rev=pulses_per_rev,
     )  # fmt: skip
@@ -204,6 +231,8 @@ def diagnose(
         result = run_diagnosis(
             samples.pop(0), fs_hz, gs, baseline=samples.pop(0), baseline_fs=baseline_fs,
             tacho=samples.pop(0), baseline_tacho=samples.pop(0), pulses_per_rev=pulses_per_rev,
+            speed_source=speed_source, tacho_threshold=tacho_threshold,
+            tacho_hysteresis=tacho_hysteresis,
             overwrite_x=True,  # the records are read for this: no second copy of them
         )  # fmt: skip
     except DiagnosisError as exc:
@@ -214,7 +243,8 @@ def diagnose(
     if report is not None:
         with writing(report):
             try:
-                page = write_report(result, report, overwrite=force, provenance=provenance.rows())
+                page = write_report(result, report, overwrite=force, provenance=provenance.rows(),
+                                    overwrite_hint="--force")  # fmt: skip
             except ReportExistsError as exc:
                 raise fail(str(exc)) from None
     if as_json:
@@ -233,27 +263,59 @@ def diagnose(
 TACHO_SPEED_RATIO = 1.25
 
 
+def _read_baseline(path: Path, own: str | None, record, channel: str | None, fs, text):
+    """The baseline: its channel ``own`` (``--baseline-channel``) if given, else the one
+    of the record's name (or ``--channel``); a baseline that has none of that name is
+    refused, naming ``--baseline-channel``."""
+    from epicycle.io.records import SignalInputError, read_signal
+
+    if own is not None:
+        return read_signal(path, channel=own, fs=fs, **text)
+    name = record.channel if channel is None else channel
+    try:
+        return read_signal(path, channel=name, fs=fs, **text)
+    except SignalInputError as exc:
+        if not str(exc).startswith(f"{path}: no "):  # not a missing channel: said as it is
+            raise
+        whose = "--channel" if channel is not None else "the record's channel"
+        raise SignalInputError(
+            f"baseline {exc} (read with {whose} {name!r}): name the baseline's own channel "
+            "with --baseline-channel"
+        ) from None
+
+
 def _check_tacho_speed(
     path: Path, channel: str, train, fs_hz: float, pulses_per_rev: int, speed_rpm: float,
-    speed_source: str,
+    speed_source: str, edges: dict[str, float | None],
 ) -> None:  # fmt: skip
     """Refuse a tacho whose mean speed is far from the speed given or stated: a wrong
     --pulses-per-rev or channel, which would have the record diagnosed at a multiple of its
-    speed (only the direction is taken from the speed given)."""
+    speed (only the direction is taken from the speed given), or noise counted as pulses."""
+    import numpy as np
+
     from epicycle.signal.tsa import tacho_pulse_times
 
     try:
-        times = tacho_pulse_times(train, fs_hz, pulses_per_rev=pulses_per_rev)
+        times = tacho_pulse_times(train, fs_hz, pulses_per_rev=pulses_per_rev, **edges)
     except ValueError:
         return  # the diagnosis names what is wrong with the tacho itself
     tacho_rpm = 60.0 * (times.size - 1) / pulses_per_rev / (times[-1] - times[0])
     ratio = tacho_rpm / abs(speed_rpm)
+    low, high = float(np.min(train)), float(np.max(train))
+    # more pulses than the speed makes: noise crossing the threshold, which a level and
+    # hysteresis set for the tacho's pulses leave out
+    noisy = (
+        f"; a noisy tacho counts extra pulses: set the edge with --tacho-threshold (its range "
+        f"is {low:.4g} to {high:.4g}) and --tacho-hysteresis"
+        if ratio > TACHO_SPEED_RATIO
+        else ""
+    )
     if max(ratio, 1.0 / ratio) > TACHO_SPEED_RATIO:
         raise fail(
             f"{path}: tacho channel {channel!r} at {pulses_per_rev} pulse(s) per revolution "
             f"gives a mean speed of {tacho_rpm:.4g} r/min, but the speed is {abs(speed_rpm):g} "
             f"r/min ({speed_source}); check --pulses-per-rev, the tacho channel and the speed "
-            f"(they must agree within a factor {TACHO_SPEED_RATIO:g})"
+            f"(they must agree within a factor {TACHO_SPEED_RATIO:g}){noisy}"
         )
 
 
@@ -314,6 +376,7 @@ def demo(
                 task = bar.add_task("demo", total=1.0)
                 cases = run_demo(
                     gs, out, duration_s=duration, snr_db=snr, seed=seed, overwrite=force,
+                    overwrite_hint="--force",
                     progress=lambda message, done: bar.update(task, completed=done,
                                                               description=message),
                 )  # fmt: skip

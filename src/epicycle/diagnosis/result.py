@@ -75,7 +75,12 @@ class Diagnosis:
     baseline
         The features of the baseline record, if one was given.
     gearset_name, speed_rpm
-        What the record was interpreted with.
+        What the record was interpreted with: the gear set, and the input member's speed
+        (r/min) its fault frequencies were computed at.
+    speed_source
+        Where that speed came from: given (``speed_rpm=``, ``--speed``, a file's
+        attribute), the description's operating speed, the mean over a tacho, or tracked
+        in the record.
     """
 
     verdict: str
@@ -89,6 +94,7 @@ class Diagnosis:
     baseline: Features | None = field(default=None, repr=False)
     gearset_name: str = ""
     speed_rpm: float = 0.0
+    speed_source: str = ""
 
     def __repr__(self) -> str:
         named = (("stage", self.stage), ("gear", self.member))
@@ -122,15 +128,24 @@ class Diagnosis:
         return sorted(peaks)
 
     def plot(
-        self, kind: str = "signal", *, path: str | Path | None = None, **options: Any
+        self,
+        kind: str = "signal",
+        *,
+        path: str | Path | None = None,
+        overwrite: bool = False,
+        **options: Any,
     ) -> Figure:
         """One of the report's figures (:func:`epicycle.plot.plot_diagnosis`): ``"signal"``,
         ``"kurtogram"``, ``"envelope_spectrum"``, ``"zoom_spectrum"`` or ``"impulse_pairs"``.
 
-        Returns the matplotlib figure; writes it to ``path`` when given.
+        Returns the matplotlib figure; writes it to ``path`` when given (an existing file
+        only with ``overwrite``).
         """
+        from epicycle.io.files import check_output_path
         from epicycle.plot import plot_diagnosis
 
+        if path is not None:
+            check_output_path(path, overwrite=overwrite)
         return plot_diagnosis(self, kind, path=path, **options)
 
     def to_dict(self) -> dict[str, Any]:
@@ -169,6 +184,7 @@ class Diagnosis:
             },
             "gearset": self.gearset_name,
             "speed_rpm": displayed(self.speed_rpm),
+            "speed_source": self.speed_source,
         }
 
 

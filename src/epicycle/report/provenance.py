@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -88,15 +89,23 @@ class Provenance:
         speed_source: str,
         tacho: str | None = None,
         pulses_per_rev: int = 1,
+        baseline_channel: str | None = None,
+        tacho_edges: Mapping[str, float | None] | None = None,
     ) -> Provenance:
         """The provenance of a diagnosis of ``record`` (read with ``--channel channel``,
-        ``None`` if the channel was not asked for) against ``baseline``, with
+        ``None`` if the channel was not asked for) against ``baseline`` (read with
+        ``--baseline-channel baseline_channel``, or ``None``: the record's channel), the
+        tacho's edge (``tacho_edges``: its ``threshold`` and ``hysteresis``, those given
+        kept), with
         ``gearset_origin`` and ``speed_source`` saying where the gear set and the speed came
         from."""
         from epicycle._version import __version__
 
         # the baseline is read with the record's channel when none was asked for
-        baseline_channel = "--channel" if channel is not None else "the record's channel"
+        if baseline_channel is not None:
+            baseline_channel = "--baseline-channel"
+        else:
+            baseline_channel = "--channel" if channel is not None else "the record's channel"
         return cls(
             record=_record_part(record, _as_option(record.channel_source, "--channel")),
             baseline=None if baseline is None else _record_part(baseline, baseline_channel),
@@ -108,7 +117,13 @@ class Provenance:
             },
             speed_rpm=speed_rpm,
             speed_source=speed_source,
-            tacho=None if tacho is None else {"channel": tacho, "pulses_per_rev": pulses_per_rev},
+            tacho=None
+            if tacho is None
+            else {
+                "channel": tacho,
+                "pulses_per_rev": pulses_per_rev,
+                **{k: v for k, v in (tacho_edges or {}).items() if v is not None},
+            },
             epicycle_version=__version__,
         )
 
@@ -135,8 +150,12 @@ class Provenance:
             "input speed": f"{self.speed_rpm:g} r/min ({self.speed_source})",
         }
         if self.tacho is not None:
-            rows["tacho"] = (f"channel {self.tacho['channel']}, "
-                             f"{self.tacho['pulses_per_rev']} pulse(s) per revolution")  # fmt: skip
+            shown = [f"{key} {self.tacho[key]:g}" for key in ("threshold", "hysteresis")
+                     if key in self.tacho]  # fmt: skip
+            rows["tacho"] = ", ".join([
+                f"channel {self.tacho['channel']}",
+                f"{self.tacho['pulses_per_rev']} pulse(s) per revolution", *shown,
+            ])  # fmt: skip
         rows["epicycle"] = self.epicycle_version
         return rows
 

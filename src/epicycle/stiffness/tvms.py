@@ -334,6 +334,9 @@ class MeshStiffness:
         The faults applied, placed on the gear set.
     time_origin_s
         Gear-set time of ``time_s = 0``.
+    gearset
+        The gear set it was computed for (saved with it, so that :meth:`load` rebuilds it;
+        ``None`` for a file saved without its description).
     """
 
     time_s: NDArray[np.float64]
@@ -346,6 +349,7 @@ class MeshStiffness:
     time_origin_s: float = 0.0
     gearset_name: str = ""
     mesh_periods_s: dict[str, float] = field(default_factory=dict)
+    gearset: GearSet | None = field(default=None, repr=False, compare=False)
 
     def __repr__(self) -> str:
         faults = ", ".join(f.spec for f in self.faults) or "healthy"
@@ -364,33 +368,51 @@ class MeshStiffness:
         """Mesh types in order of appearance."""
         return tuple(dict.fromkeys(self.mesh_of[n] for n in self.names))
 
-    def plot(self, meshes: Sequence[str] | None = None, *, path: str | Path | None = None):
+    def plot(
+        self,
+        meshes: Sequence[str] | None = None,
+        *,
+        path: str | Path | None = None,
+        overwrite: bool = False,
+    ):
         """Plot k_g(t) of each mesh type in its own panel, planets overlaid.
 
-        Returns the matplotlib figure; writes it to ``path`` when given.
+        Returns the matplotlib figure; writes it to ``path`` when given (an existing file
+        only with ``overwrite``).
         """
+        from epicycle.io.files import check_output_path
         from epicycle.plot import plot_mesh_stiffness
 
+        if path is not None:
+            check_output_path(path, overwrite=overwrite)
         return plot_mesh_stiffness(self, meshes=meshes, path=path)
 
-    def save(self, path: str | Path) -> Path:
+    def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
         """Write to ``.csv`` (``time_s`` then one column per mesh instance), ``.h5`` or
-        ``.png``."""
+        ``.png``; a file already at ``path`` is replaced only with ``overwrite``."""
         from epicycle.io.stiffness_file import save_mesh_stiffness
 
-        return save_mesh_stiffness(self, Path(path))
+        return save_mesh_stiffness(self, Path(path), overwrite=overwrite)
 
     @classmethod
     def load(cls, path: str | Path, *, gearset: GearSet | None = None) -> MeshStiffness:
-        """The result :meth:`save` wrote to ``.h5``; ``gearset``, the one it was made with,
-        places its faults (needed only if it has any)."""
-        from epicycle.io.result_gearset import stored_faults
+        """The result :meth:`save` wrote to ``.h5``, with the gear set rebuilt from the
+        description in the file, as :meth:`Response.load <epicycle.dynamics.Response.load>`
+        does; a ``gearset`` given must be the same one (it is needed, to place the faults,
+        only for a file that holds no description and has faults)."""
+        from epicycle.io import hdf5_layout as layout
+        from epicycle.io.result_gearset import stored_faults, stored_gearset
         from epicycle.io.stiffness_file import read_mesh_stiffness
 
+        path = Path(path)
         data = read_mesh_stiffness(path)
-        specs = data.pop("fault_specs")
-        faults = stored_faults(Path(path), specs, gearset, data["gearset_name"])
-        return cls(**data, faults=tuple(fault.place(gearset) for fault in faults))
+        specs, stored = data.pop("fault_specs"), data.pop("gearset_metadata")
+        described = stored.get(layout.GEARSET_DESCRIPTION) is not None
+        if described or gearset is not None:
+            gearset = stored_gearset(path, stored, gearset)
+        faults = stored_faults(path, specs, gearset, data["gearset_name"])
+        return cls(**data, faults=tuple(fault.place(gearset) for fault in faults),
+                   gearset=gearset)  # fmt: skip
 
 
 @singledispatch
@@ -460,16 +482,18 @@ class StiffnessPlan:
         )  # fmt: skip
 
     def evaluate(
-        self, time_s: NDArray[np.float64], window_s: float | None = None
+        self, time_s: NDArray[np.float64], step_s: float | None = None
     ) -> NDArray[np.float64]:
         """k_g(t) of every instance (rows in the order of :attr:`instances`); with
-        ``window_s`` its mean over [t − window/2, t + window/2] instead."""
+        ``step_s`` (h) its average over the step as the compiled schemes take it, weighted
+        by the hat (h − |s|)/h² over [t − h, t + h]
+        (:func:`~epicycle.stiffness.kernel.window_stiffness`)."""
         from epicycle.stiffness.kernel import evaluate, evaluate_window
 
         t = np.ascontiguousarray(time_s, dtype=float)
-        if window_s is None:
+        if step_s is None:
             return evaluate(t, *self.kernel_arrays)
-        return evaluate_window(t, float(window_s), *self.kernel_arrays)
+        return evaluate_window(t, float(step_s), *self.kernel_arrays)
 
 
 def stiffness_plan(
@@ -661,4 +685,5 @@ def mesh_stiffness(
         time_origin_s=origin,
         gearset_name=gearset.name,
         mesh_periods_s={m: mesh_period_s(gearset, m) for m in mean},
+        gearset=gearset,
     )
