@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy.fft
+import scipy.ndimage
 from numpy.typing import ArrayLike
 
 from epicycle.diagnosis.candidates import (
@@ -31,6 +32,7 @@ from epicycle.diagnosis.result import Diagnosis, Finding
 from epicycle.errors import EpicycleError
 from epicycle.signal._long_fft import RealSpectrum
 from epicycle.signal.checks import SignalInputError, check_samples
+from epicycle.signal.spectrum import amplitude_spectrum
 from epicycle.signal.speed import speed_variation, track_speed
 from epicycle.signal.tsa import order_track, tacho_pulse_times
 
@@ -53,6 +55,17 @@ TRACKED_SIDEBANDS = 2
 SMEAR_SPEED_RANGE = SPEED_TOLERANCE
 SMEAR_LINE_GAIN = 1.5
 SPEED_BLOCK_SAMPLES = 1 << 18
+# The mesh-line checks (_check_stated_speed, _mesh_lines_absent): a line stands out when
+# the spectrum's largest bin within one of it is this many times the median of the bins
+# within MESH_FLOOR_BINS of it (a noise bin passes 4x with probability 2^-16:
+# noise_exceedance); the speed stated is checked against the mesh harmonics within
+# ±MESH_SPEED_SEARCH of it, and the lines are looked for within the tracker's reach.
+MESH_LINE_SIGNIFICANCE = 4.0
+MESH_FLOOR_BINS = 50
+MESH_SPEED_SEARCH = 0.10
+MESH_SPEED_REACH = 0.05
+# A healthy verdict on a record without the gear set's mesh lines: as likely as not.
+MESH_ABSENT_HEALTHY_CONFIDENCE = 0.5
 
 
 class DiagnosisError(EpicycleError, ValueError):
@@ -132,6 +145,127 @@ def _without_mean(x: np.ndarray, *, in_place: bool) -> np.ndarray:
     return x
 
 
+def _mesh_harmonics_hz(gearset, fs: float) -> np.ndarray:
+    """The mesh harmonics (1…``TRACKED_MESH_HARMONICS``) of every stage below 0.45 fs, from
+    the description at the speed stated."""
+    kin = gearset.kinematics
+    return np.unique([k * kin.mesh_frequency_hz(sid) for sid in gearset.stages
+                      for k in range(1, TRACKED_MESH_HARMONICS + 1)
+                      if k * kin.mesh_frequency_hz(sid) < 0.45 * fs])  # fmt: skip
+
+
+def _standing_bins(x, fs: float, top_hz: float) -> tuple[np.ndarray, float]:
+    """Which bins of the spectrum of ``x`` up to ``top_hz`` a line stands out at (the
+    largest bin within one of it ``MESH_LINE_SIGNIFICANCE`` times over the median of the
+    bins within ``MESH_FLOOR_BINS``), and the bin spacing."""
+    spectrum = amplitude_spectrum(x, fs)
+    step = spectrum.resolution_hz
+    top = round(top_hz / step) + MESH_FLOOR_BINS + 2
+    amplitude = spectrum.amplitude[: min(top, spectrum.amplitude.size)]
+    del spectrum
+    floor = scipy.ndimage.median_filter(amplitude, size=2 * MESH_FLOOR_BINS + 1, mode="nearest")
+    peak = scipy.ndimage.maximum_filter1d(amplitude, size=3, mode="nearest")
+    return peak > MESH_LINE_SIGNIFICANCE * floor, step
+
+
+def _standing_lines(standing, step, lines_hz, reach) -> tuple[np.ndarray, np.ndarray]:
+    """Speed factors r within ±``reach`` of the speed stated (a quarter bin of the highest
+    line apart) and how many of the lines ``r · lines_hz`` stand out at each
+    (:func:`_standing_bins`)."""
+    reach_log = math.log1p(reach)
+    ratios = np.exp(np.arange(-reach_log, reach_log, 0.25 * step / lines_hz.max()))
+    where = np.rint(np.outer(ratios, lines_hz) / step).astype(np.int64)
+    inside = where < standing.size
+    counts = np.sum(standing[np.minimum(where, standing.size - 1)] & inside, axis=1)
+    return ratios, counts
+
+
+def _most_near(ratios, counts, centre: float) -> int:
+    """The most lines standing within the combs' speed tolerance of ``centre``."""
+    return int(counts[np.abs(ratios - centre) <= SPEED_TOLERANCE * centre].max())
+
+
+def _check_mesh_lines(x: np.ndarray, fs: float, gearset, label: str, *, constant: bool):
+    """The mesh-line checks of a record: a ``DiagnosisError`` when the speed stated is
+    contradicted (:func:`_check_stated_speed`, for a ``constant``-speed record), else the
+    finding of :func:`_mesh_lines_absent` or None."""
+    input_hz, orders = _mesh_line_orders(gearset, fs)
+    harmonics = _mesh_harmonics_hz(gearset, fs)
+    if harmonics.size == 0 or not orders:
+        return None
+    lattice = np.unique(np.asarray(orders) * input_hz)
+    reach = max(MESH_SPEED_SEARCH, MESH_SPEED_REACH)
+    standing, step = _standing_bins(x, fs, (1.0 + reach) * max(harmonics.max(), lattice.max()))
+    if constant:
+        _check_stated_speed(standing, step, harmonics, lattice, gearset, label)
+    return _mesh_lines_absent(standing, step, harmonics, lattice, gearset, label)
+
+
+def _check_stated_speed(standing, step, harmonics, lattice, gearset, label: str) -> None:
+    """Refuse a constant-speed record whose mesh lines stand at a speed other than the one
+    stated: within ±``MESH_SPEED_SEARCH`` of it, half of the mesh harmonics at least (two
+    at least) stand at a speed off it by more than the fault combs' tolerance, two more
+    than at the speed stated, and twice the lines of the lattice (harmonics and carrier
+    sidebands) stand there (the combs would be looked for where the record has none)."""
+    if harmonics.size < 2:
+        return
+    ratios, counts = _standing_lines(standing, step, harmonics, MESH_SPEED_SEARCH)
+    offset = np.abs(np.log(ratios))
+    at_stated = _most_near(ratios, counts, 1.0)
+    # a speed a whole number of a stage's lattice steps off (its carrier's rate over its
+    # mesh frequency) puts every harmonic k on the k-th carrier sideband of the true
+    # lattice: where a planetary stage's sidebands outstand its harmonics it fits as well,
+    # and says nothing against the speed stated
+    alias = np.zeros(ratios.size, dtype=bool)
+    for lattice_step in _lattice_steps(gearset, wider_than=0.0):
+        whole = np.rint((ratios - 1.0) / lattice_step)
+        alias |= (whole != 0) & (np.abs(ratios - 1.0 - whole * lattice_step) <= SPEED_TOLERANCE)
+    # the most lines, the nearest to the speed stated among equals
+    best = int(np.argmax(np.where(alias, -1, counts) - offset / (offset.max() + 1.0)))
+    need = max(2, math.ceil(harmonics.size / 2))
+    if counts[best] < max(need, at_stated + 2):
+        return
+    sidebands = _standing_lines(standing, step, lattice, MESH_SPEED_SEARCH)
+    lattice_there, lattice_stated = (_most_near(*sidebands, r) for r in (ratios[best], 1.0))
+    # the harmonics alone can mislead (a planetary stage's phasing suppresses most of them
+    # at a housing sensor, and a line-rich record offers chance fits): the lattice must
+    # show twice the lines there
+    if lattice_there < 2 * max(1, lattice_stated):
+        return
+    rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    shown = ", ".join(f"{f:.1f}" for f in harmonics[:4]) + (", …" if harmonics.size > 4 else "")
+    raise DiagnosisError(
+        f"{label}: the speed stated ({rpm:g} r/min) does not fit the record: "
+        f"{at_stated} of the gear set's {harmonics.size} mesh harmonics ({shown} Hz) "
+        f"stand out of its spectrum there (±{100 * SPEED_TOLERANCE:g} %), {counts[best]} at "
+        f"{ratios[best] * rpm:.1f} r/min ({100 * (ratios[best] - 1):+.1f} %; with their "
+        f"carrier sidebands {lattice_there} of {lattice.size} lines against "
+        f"{lattice_stated}), where the mesh lines indicate the speed is; state that speed "
+        "(--speed), or check --fs and the gear set; no verdict"
+    )
+
+
+def _mesh_lines_absent(standing, step, harmonics, lattice, gearset, label: str):
+    """A finding saying that the record shows none of the gear set's mesh lines (at most
+    one harmonic and one line of the lattice stand out within the tracker's reach of the
+    speed stated); None when it shows them."""
+    seen = [int(_standing_lines(standing, step, lines, MESH_SPEED_REACH)[1].max())
+            for lines in (harmonics, lattice)]  # fmt: skip
+    if max(seen) > 1:
+        return None
+    rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    return Finding(
+        "mesh lines",
+        f"{label}: {seen[1]} of the gear set's {lattice.size} mesh lines (harmonics and "
+        f"carrier sidebands, {lattice.min():.1f}–{lattice.max():.1f} Hz at {rpm:g} r/min, "
+        f"±{100 * MESH_SPEED_REACH:g} %) stand out of its spectrum: the record does not "
+        "show this gear set's mesh vibration (another gear set, another sensor, a wrong "
+        "--fs, no gear signal, or one buried in noise)",
+        supports=None,
+        score=1.0,
+    )
+
+
 def _order_tracked(x, fs, tacho, pulses_per_rev, gearset, label, edges):
     """``x`` resampled at uniform input-shaft angle from its tacho, as a constant-speed
     record at the mean speed: the record, its equivalent fs, the gear set at that speed and
@@ -189,6 +323,38 @@ def _mesh_line_orders(gearset, fs: float) -> tuple[float, list[float]]:
     return input_hz, orders
 
 
+def _lattice_steps(gearset, wider_than: float = 2.0 * SMEAR_SPEED_RANGE) -> tuple[float, ...]:
+    """The relative speed changes at which a stage's mesh lattice fits as well as at the
+    true speed (its carrier's rate over its mesh frequency: every mesh harmonic then lands
+    on a carrier sideband), of the stages where that is over ``wider_than`` (by default
+    twice the speed range that counts as moving)."""
+    kin = gearset.kinematics
+    steps = {abs(kin.members[stage.carrier].speed_hz) / kin.mesh_frequency_hz(sid)
+             for sid, stage in gearset.stages.items()}  # fmt: skip
+    return tuple(sorted(step for step in steps if step > wider_than))
+
+
+def _lattice_locked_words(speeds_hz: np.ndarray, gearset) -> str:
+    """What to add to the speed-movement note when the frames' speeds lie a whole number
+    of a stage's lattice steps apart (each within the speed range that counts as moving):
+    frames of a constant speed locked onto neighbouring lattices, which fit the lines as
+    well, look so (grc750 at 22.1 r/min: ±1.01 %, one ring sideband, read as 2.02 % of
+    movement), and so may frames of a speed moving by about those steps. '' otherwise."""
+    if speeds_hz.size < 3:
+        return ""
+    relative = speeds_hz / np.median(speeds_hz) - 1.0
+    for step in _lattice_steps(gearset):
+        whole = np.rint(relative / step)
+        if np.any(whole != 0) and np.all(np.abs(relative - whole * step) <= SMEAR_SPEED_RANGE):
+            return (
+                f"; but they lie whole multiples of {100 * step:.2f} % apart, the step at "
+                "which a stage's mesh lattice fits as well shifted by a carrier sideband: "
+                "a constant speed whose frames locked onto neighbouring lattices looks so, "
+                "and the movement may not be real"
+            )
+    return ""
+
+
 def _concentration(x: np.ndarray, fs: float, band_hz: tuple[float, float]) -> float:
     """How much the power of ``x`` within ``band_hz`` gathers into few bins: Σp² / (Σp)² of
     its Hann-windowed power spectrum there, times the bin count (1 for flat noise, the bin
@@ -231,7 +397,9 @@ def _speed_tracked(x, fs, gearset, label):
     moved = (
         f"{label}: no tacho, and the mesh lines show the speed moving (over "
         f"{100 * moves.spread:.2f} % of its mean in the {np.sum(moves.seen)} of "
-        f"{moves.seen.size} frames whose lines stand out of the noise)"
+        f"{moves.seen.size} frames whose lines stand out of the noise"
+        + _lattice_locked_words(moves.frame_speed_hz[moves.seen], gearset)
+        + ")"
     )
 
     def untracked(why):
@@ -321,7 +489,10 @@ def _prepared(x, fs, gearset, tacho, pulses_per_rev, label, overwrite, edges):
         arr, fs, gearset, note = _speed_tracked(arr, fs, gearset, label)
         notes += [note] if note is not None else []
     _check_sampling(arr, fs, gearset, label=label)
-    return arr, fs, gearset, notes
+    # a speed not seen to move is checked (a tracked one is the record's own, a moving one
+    # smears the lines)
+    absent = _check_mesh_lines(arr, fs, gearset, label, constant=not notes)
+    return arr, fs, gearset, notes + ([absent] if absent else [])
 
 
 #: Where the speed a record is diagnosed at comes from, as :attr:`Diagnosis.speed_source`
@@ -432,7 +603,11 @@ def diagnose(
         For an empty, constant or non-finite record, a record too short to resolve the
         gear set's fault frequencies (the message gives the length needed), ``fs`` below
         twice the highest mesh harmonic examined, a tacho without enough pulses, or a
-        ``speed_rpm`` that is not a finite, non-zero number.
+        ``speed_rpm`` that is not a finite, non-zero number; for a constant-speed record
+        whose mesh harmonics stand at another speed than the one stated (the message
+        names it). A record that shows none of the gear set's mesh lines (noise, hum,
+        another machine) is diagnosed, but a healthy verdict then rests on nothing: a
+        finding says so and its confidence is held at ``MESH_ABSENT_HEALTHY_CONFIDENCE``.
     TypeError
         For a ``gearset`` that is none of a GearSet, a preset's name or a description's path.
     """
@@ -468,4 +643,18 @@ def diagnose(
         speed_source = f"tracked in the record, about {speed_source}"
     result = decide(features, tracked_set, baseline=base, speed_rpm=float(used_rpm),
                     preliminaries=notes)  # fmt: skip
+    if result.verdict == "healthy" and any(f.step == "mesh lines" for f in notes):
+        # no fault evidence in a record without the gear set's vibration is no evidence of
+        # health: the finding speaks against the verdict and holds its confidence (a
+        # damaged verdict stands on its fault comb, with the finding as a caveat)
+        findings = tuple(
+            dataclasses.replace(f, supports=False, score=MESH_ABSENT_HEALTHY_CONFIDENCE,
+                                statement=f.statement + ": the healthy verdict rests on "
+                                "nothing, and its confidence is held at "
+                                f"{MESH_ABSENT_HEALTHY_CONFIDENCE:g} at most")
+            if f.step == "mesh lines" else f
+            for f in result.findings
+        )  # fmt: skip
+        confidence = min(result.confidence, MESH_ABSENT_HEALTHY_CONFIDENCE)
+        result = dataclasses.replace(result, findings=findings, confidence=confidence)
     return dataclasses.replace(result, speed_source=speed_source)
