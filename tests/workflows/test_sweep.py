@@ -9,18 +9,25 @@ import pytest
 from typer.testing import CliRunner
 
 from epicycle.cli import app
+from epicycle.dynamics.batch import BatchCase, simulate_batch
 from epicycle.dynamics.integrate import simulate
 from epicycle.gearset.faults import parse_fault
 from epicycle.io.records import read_signal
 from epicycle.workflows import cluster
 from epicycle.workflows.cluster import ClusterError
 from epicycle.workflows.sweep import (
+    BATCH,
+    BATCH_RECORD_BYTES,
+    BATCH_RESPONSE_BYTES,
     MANIFEST,
     SweepError,
     SweepSpec,
+    batch_size,
     check_sweep,
+    fault_groups,
     fault_labels,
     run_sweep,
+    sweep_batches,
     sweep_cases,
 )
 
@@ -48,6 +55,49 @@ def test_each_fault_and_operating_point_is_one_simulation_with_its_noise_variant
     assert names[-1] == "0003_missing_tooth-p1_1_700rpm_200Nm_snr10_s1.h5"
 
 
+def test_a_tasks_records_and_responses_stay_under_their_bounds_in_bytes(li2017):
+    from epicycle.dynamics.assembly import GearSetModel
+
+    channels = ["rot_acc:r"]
+    # 20 s at 5120 Hz: 102400 samples, a time and a channel of 8 bytes each, per record
+    record = 102400 * 8 * 2
+    short = SweepSpec.checked(speeds_rpm=[700], loads_nm=[200], snr_db=[None, 0], duration_s=20)
+    assert batch_size(li2017, short, channels) == BATCH
+    # 1 + 4 × 4 noisy records a case: the records are the bound
+    noisy = short.model_copy(update={"snr_db": [None, 0, 5, 10, 20], "repeats": 4})
+    size = batch_size(li2017, noisy, channels)
+    assert size * 17 * record <= BATCH_RECORD_BYTES < (size + 1) * 17 * record
+    # 60 s: the responses are (displacement, velocity and acceleration of every DOF and
+    # each mesh's force, 8 bytes each, per sample of the settling and the record)
+    model = GearSetModel(li2017)
+    long = short.model_copy(update={"duration_s": 60})
+    size = batch_size(li2017, long, channels)
+    states = round(60.05 * 5120) * 8 * (3 * model.n_dof + model.mesh_gradients.shape[0])
+    assert size * states <= BATCH_RESPONSE_BYTES < (size + 1) * states
+    # a case alone over either bound
+    assert batch_size(li2017, short.model_copy(update={"duration_s": 600}), channels) == 1
+
+
+def test_each_batch_holds_cases_that_step_together(li2017):
+    # a missing tooth on p2r_1 lowers its mesh's peak stiffness, and so the scheme's K̂: a
+    # batch mixing it with the others would be stepped as two, each padded to eight cases
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.newmark import lockstep_key
+    from epicycle.dynamics.stepping import choose_step
+
+    spec = SweepSpec.checked(faults=["healthy", "missing_tooth:p1_1", "missing_tooth:p2r_1"],
+                             speeds_rpm=[500, 700], loads_nm=[200], **SHORT)  # fmt: skip
+
+    def key(case):
+        at = li2017.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
+        model = GearSetModel(at, [] if case.fault is None else [parse_fault(case.fault, at)])
+        return lockstep_key(model, choose_step(model, spec.fs_hz, None, "fox-goodwin"))
+
+    batches = sweep_batches(sweep_cases(spec), BATCH, fault_groups(li2017, spec))
+    assert sorted(len(batch) for batch in batches) == [2, 4]
+    assert all(len({key(case) for case in batch}) == 1 for batch in batches)
+
+
 def test_labels_name_the_damaged_member_and_its_stage(li2017):
     def labels(spec):
         return fault_labels(parse_fault(spec, li2017), li2017)
@@ -72,13 +122,19 @@ def test_a_sweep_writes_labelled_records_that_are_the_simulations(li2017, tmp_pa
         ("missing_tooth:p2r_1", "p2r", "2", ""), ("missing_tooth:p2r_1", "p2r", "2", "20.0"),
     ]  # fmt: skip
     assert all(r["speed_rpm"] == "700.0" and r["load_nm"] == "150.0" for r in rows)
-    # the noisy damaged record is the direct simulation at that point with seed 0
+    # the noisy damaged record is that point simulated in a batch, with seed 0 (a case's
+    # response is the same in any batch), which is the direct simulation to the batch's
+    # tolerance (tests/dynamics/test_batch.py)
     at = li2017.with_operating(input_speed_rpm=700, load_torque_nm=150)
-    direct = simulate(at, 0.1, settle_s=0.02, faults=[parse_fault("missing_tooth:p2r_1", at)])
-    expected = direct.with_noise(20.0, 0).channel("rot_acc:r")
+    faults = [parse_fault("missing_tooth:p2r_1", at)]
+    [batched] = simulate_batch([BatchCase(at, faults)], 0.1, settle_s=0.02)
+    expected = batched.with_noise(20.0, 0).channel("rot_acc:r")
     record = read_signal(tmp_path / rows[3]["record"])
     assert (record.fs_hz, record.channel) == (5120.0, "rot_acc:r")
     np.testing.assert_allclose(record.x, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    direct = simulate(at, 0.1, settle_s=0.02, faults=faults).with_noise(20.0, 0)
+    difference = record.x - direct.channel("rot_acc:r")
+    assert np.sqrt(np.mean(difference**2)) <= 2e-5 * np.sqrt(np.mean(record.x**2))
 
 
 @pytest.mark.slow

@@ -22,13 +22,15 @@ from distributed.diagnostics.plugin import WorkerPlugin
 
 from epicycle.io.records import read_signal
 from epicycle.workflows import sweep
-from epicycle.workflows.cluster import local_cluster
+from epicycle.workflows.cluster import completed, local_cluster
 from epicycle.workflows.dataset import MANIFEST_PARQUET, PARTIAL_STORE, STORE
 from epicycle.workflows.sweep import (
     MANIFEST,
     SweepError,
     SweepInterruptedError,
     SweepSpec,
+    batch_size,
+    check_sweep,
     run_sweep,
 )
 
@@ -137,6 +139,26 @@ def test_a_worker_that_dies_has_its_simulation_run_on_another(li2017, tmp_path, 
     assert_same_records(tmp_path / "faulty", references(SMALL))
 
 
+def test_cases_whose_records_pass_a_tasks_bytes_go_in_smaller_batches_with_the_same_records(
+    li2017, tmp_path, monkeypatch, references, assert_same_records
+):
+    spec = SweepSpec.checked(**SMALL, **SHORT)
+    channels, cases, _ = check_sweep(li2017, spec, tmp_path)
+    assert batch_size(li2017, spec, channels) >= len(cases)  # one task, unbounded
+    monkeypatch.setattr(sweep, "BATCH_RECORD_BYTES", 1)  # less than one case's records
+    tasks = []
+
+    def recorded(function, batches, client, **settings):
+        tasks.extend(len(batch) for batch in batches)
+        return completed(function, batches, client, **settings)
+
+    monkeypatch.setattr(sweep, "completed", recorded)
+    result = run_sweep(li2017, spec, tmp_path, workers=2)
+    assert tasks == [1, 1]
+    assert result.simulations == 2
+    assert_same_records(tmp_path, references(SMALL))
+
+
 def test_an_interrupted_sweep_keeps_what_it_finished_and_its_resume_completes_it(
     li2017, tmp_path, references, assert_same_records
 ):
@@ -226,14 +248,14 @@ def test_a_simulation_that_fails_leaves_the_others_written_and_named(
     li2017, tmp_path, monkeypatch, references, assert_same_records
 ):
     spec = SweepSpec.checked(**SMALL, **SHORT)
-    simulate_case = sweep._simulate_case
+    responses = sweep._responses
 
-    def failing(case, **settings):
-        if case.index == 1:
+    def failing(batch, *settings):  # case 1 fails, alone or in a batch
+        if any(case.index == 1 for case in batch):
             raise FloatingPointError("the step diverged")
-        return simulate_case(case, **settings)
+        return responses(batch, *settings)
 
-    monkeypatch.setattr(sweep, "_simulate_case", failing)
+    monkeypatch.setattr(sweep, "_responses", failing)
     with pytest.raises(
         SweepError,
         match=r"1 of 2 simulations failed: case 0001 \(missing_tooth"
@@ -241,6 +263,6 @@ def test_a_simulation_that_fails_leaves_the_others_written_and_named(
     ):
         run_sweep(li2017, spec, tmp_path)
     assert [r["record"][:4] for r in _manifest(tmp_path)] == ["0000", "0000"]
-    monkeypatch.setattr(sweep, "_simulate_case", simulate_case)
+    monkeypatch.setattr(sweep, "_responses", responses)
     assert run_sweep(li2017, spec, tmp_path, resume=True).simulations == 1
     assert_same_records(tmp_path, references(SMALL))

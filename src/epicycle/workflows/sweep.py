@@ -1,13 +1,18 @@
 """Simulated datasets at scale: every combination of faults and operating points, run here
-or on a dask.distributed cluster (one task per simulation, :mod:`~epicycle.workflows.cluster`),
-one labelled HDF5 record per case and a manifest (and, asked for, one Zarr store and a
-Parquet manifest: :mod:`~epicycle.workflows.dataset`).
+or on a dask.distributed cluster (one task per batch of simulations,
+:mod:`~epicycle.workflows.cluster`), one labelled HDF5 record per case and a manifest (and,
+asked for, one Zarr store and a Parquet manifest: :mod:`~epicycle.workflows.dataset`).
 
 A sweep is the Cartesian product of its faults (``None`` is the healthy set), input
 speeds, load torques, SNRs and noise repetitions. Each (fault, speed, load) is simulated
 once; its SNR and seed variants are that response with different measurement noise
 (:meth:`~epicycle.dynamics.response.Response.with_noise`), so they cost a file each, not a
-simulation. ``manifest.csv`` has one row per record with the labels a classifier or a
+simulation. The simulations step in batches of up to :data:`BATCH` cases, fewer when their
+records or responses would pass a bound in bytes (:func:`batch_size`, :func:`sweep_batches`,
+:func:`~epicycle.dynamics.batch.simulate_batch`), the faults that cannot share a batch apart
+(:func:`fault_groups`), each case's response the same bit for bit
+in any batch: the records do not depend on the batches, the worker count or the order the
+tasks run in. ``manifest.csv`` has one row per record with the labels a classifier or a
 diagnosis study needs: the fault, the damaged member (a planet's group, ``"p1"``) and its
 stage(s), and the operating point.
 
@@ -67,10 +72,23 @@ from epicycle.workflows.dataset import (
 )
 
 __all__ = [
-    "SweepCase", "SweepError", "SweepInterruptedError", "SweepResult", "SweepSpec", "check_sweep",
-    "fault_labels",
-    "run_sweep", "sweep_cases", "undiagnosable_speeds",
+    "BATCH", "BATCH_RECORD_BYTES", "BATCH_RESPONSE_BYTES", "SweepCase", "SweepError",
+    "SweepInterruptedError", "SweepResult", "SweepSpec", "batch_size", "check_sweep",
+    "fault_groups", "fault_labels", "run_sweep", "sweep_batches", "sweep_cases",
+    "undiagnosable_speeds",
 ]  # fmt: skip
+
+#: Simulations of one task at most, stepped together (the batched kernel's tile of cases).
+BATCH = 8
+#: Bytes of records one task sends back at most (their samples, times included): one
+#: message from its worker, held whole by the worker and by this process until written.
+#: 20 s records at 5120 Hz take 1.6 MB each: 8 cases of 2 records, 26 MB.
+BATCH_RECORD_BYTES = 64 * 2**20
+#: Bytes of responses one task's worker holds at once at most (every state of every
+#: sample, :func:`~epicycle.dynamics.integrate.estimate_run`): li2017 takes 108 MB for
+#: 20 s, so 8 cases of up to 24 s, fewer of longer records (a case alone when its own are
+#: more), well under a worker's share of a machine's memory.
+BATCH_RESPONSE_BYTES = 2**30
 
 MANIFEST = "manifest.csv"
 #: The gear set and the sweep spec a directory's records were made with (for ``resume``).
@@ -213,6 +231,90 @@ def sweep_cases(spec: SweepSpec) -> list[SweepCase]:
     return [SweepCase(i, f, s, t, noise) for i, (f, s, t) in enumerate(grid)]
 
 
+def batch_size(gearset: GearSet, spec: SweepSpec, channels: Sequence[str]) -> int:
+    """Simulations per task: :data:`BATCH`, or as many fewer (one at least) as keep a
+    task's records under :data:`BATCH_RECORD_BYTES` and its responses under
+    :data:`BATCH_RESPONSE_BYTES`. Every case of a sweep takes the same bytes (one gear
+    set, record length, channel list and list of noise variants), so this is fixed by the
+    spec.
+
+    >>> import epicycle
+    >>> li2017 = epicycle.load_preset("li2017")
+    >>> spec = SweepSpec(speeds_rpm=[700], loads_nm=[200], snr_db=[None, 0], duration_s=20)
+    >>> batch_size(li2017, spec, ["rot_acc:r"]), batch_size(li2017, spec.model_copy(
+    ...     update={"duration_s": 60}), ["rot_acc:r"])
+    (8, 3)
+    """
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.integrate import estimate_run
+    from epicycle.dynamics.stepping import choose_step
+
+    n_record = round(spec.duration_s * spec.fs_hz)
+    n_out = round(spec.settle_s * spec.fs_hz) + n_record
+    records = len(sweep_cases(spec)[0].noise) * 8 * n_record * (1 + len(channels))
+    model = GearSetModel(gearset)  # the states of any fault's model: same DOFs and meshes
+    choice = choose_step(model, spec.fs_hz, None, "fox-goodwin")  # simulate_batch's defaults
+    responses = estimate_run(model, n_out, choice.substeps, "fox-goodwin", True).memory_bytes
+    return max(1, min(BATCH, BATCH_RECORD_BYTES // records, BATCH_RESPONSE_BYTES // responses))
+
+
+def sweep_batches(
+    cases: Sequence[SweepCase], size: int = BATCH, groups: dict[str | None, int] | None = None
+) -> list[tuple[SweepCase, ...]]:
+    """``cases`` in batches of at most ``size`` (:func:`batch_size`), a task each: the
+    cases of each group of faults (``groups``: a fault's group, :func:`fault_groups`;
+    default, one group) apart, each group sorted by speed (cases at one speed share their
+    healthy meshes' stiffness lookups), then load and index, and cut in runs of ``size``.
+    Fixed by the cases, the size and the groups.
+
+    >>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1"], speeds_rpm=[700, 500],
+    ...                  loads_nm=[200], duration_s=0.2)
+    >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec))]
+    [[1, 3, 0, 2]]
+    >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec), 3)]
+    [[1, 3, 0], [2]]
+    >>> groups = {None: 0, "missing_tooth:p1_1": 1}
+    >>> [[c.index for c in batch] for batch in sweep_batches(sweep_cases(spec), 8, groups)]
+    [[1, 0], [3, 2]]
+    """
+    group_of = groups or {}
+    batches = []
+    for group in sorted({group_of.get(c.fault, 0) for c in cases}):
+        ordered = sorted((c for c in cases if group_of.get(c.fault, 0) == group),
+                         key=lambda c: (c.speed_rpm, c.load_nm, c.index))  # fmt: skip
+        batches += [tuple(ordered[i : i + size]) for i in range(0, len(ordered), size)]
+    return batches
+
+
+def fault_groups(gearset: GearSet, spec: SweepSpec) -> dict[str | None, int]:
+    """The faults of ``spec`` in groups that can step in one batch: a fault that changes
+    the kernel's operator (a missing tooth that lowers its mesh's peak stiffness, which
+    the constant stiffness K̂ of the scheme is made of:
+    :func:`~epicycle.dynamics.newmark.lockstep_key`) cannot share a batch with the other
+    faults, and a batch of them would be stepped as several, each padded to the tile's
+    eight cases. Found at the spec's first speed and load.
+
+    >>> import epicycle
+    >>> li2017 = epicycle.load_preset("li2017")
+    >>> spec = SweepSpec(faults=[None, "missing_tooth:p1_1", "missing_tooth:p2r_1"],
+    ...                  speeds_rpm=[700], loads_nm=[200], duration_s=1)
+    >>> fault_groups(li2017, spec)
+    {None: 0, 'missing_tooth:p1_1': 0, 'missing_tooth:p2r_1': 1}
+    """
+    from epicycle.dynamics.assembly import GearSetModel
+    from epicycle.dynamics.newmark import lockstep_key
+    from epicycle.dynamics.stepping import choose_step
+
+    at = gearset.with_operating(input_speed_rpm=spec.speeds_rpm[0], load_torque_nm=spec.loads_nm[0])
+    keys: dict[bytes, int] = {}
+    groups = {}
+    for fault in spec.faults:
+        model = GearSetModel(at, [] if fault is None else [parse_fault(fault, at)])
+        key = lockstep_key(model, choose_step(model, spec.fs_hz, None, "fox-goodwin"))
+        groups[fault] = keys.setdefault(key, len(keys))
+    return groups
+
+
 def fault_labels(fault: Fault | None, gearset: GearSet) -> tuple[str, str]:
     """(damaged member, stage) of a fault: a planet's group (``"p1"``) or the central
     member (``"s2"``, ``"r"``), and the stage(s) it meshes in (``"1"``, ``"1+2"``); a
@@ -277,25 +379,49 @@ def _case_rows(case: SweepCase, gearset: GearSet, spec: SweepSpec,
     ]  # fmt: skip
 
 
-def _simulate_case(case: SweepCase, gearset: GearSet, spec: SweepSpec,
-                   channels: list[str]) -> list[tuple[str, bytes]]:  # fmt: skip
-    """Run one simulation (on a worker) and give its records back as (file name, HDF5
-    bytes): the sweep's own process writes them, so the workers need no access to its
-    directory and a worker that dies leaves nothing behind."""
+def _responses(batch: tuple[SweepCase, ...], gearset: GearSet, spec: SweepSpec) -> list:
+    """The responses of a batch of simulations, stepped together."""
+    from epicycle.dynamics.batch import BatchCase, simulate_batch
+
+    cases = []
+    for case in batch:
+        gs = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
+        cases.append(BatchCase(gs, [] if case.fault is None else [parse_fault(case.fault, gs)]))
+    return simulate_batch(cases, spec.duration_s, fs_hz=spec.fs_hz, settle_s=spec.settle_s,
+                          max_batch=len(cases))  # fmt: skip
+
+
+def _simulate_cases(batch: tuple[SweepCase, ...], gearset: GearSet, spec: SweepSpec,
+                    channels: list[str]) -> list[list[tuple[str, bytes]] | Exception]:  # fmt: skip
+    """Run a batch of simulations (on a worker) and give each case's records back as (file
+    name, HDF5 bytes), or the error that stopped it: the sweep's own process writes them,
+    so the workers need no access to its directory and a worker that dies leaves nothing
+    behind. If the batch fails, its cases are run one by one (a case's response is the same
+    in any batch), so that one failing case does not take the others with it."""
     import tempfile
 
-    from epicycle.dynamics.integrate import simulate
-
-    gs = gearset.with_operating(input_speed_rpm=case.speed_rpm, load_torque_nm=case.load_nm)
-    faults = [] if case.fault is None else [parse_fault(case.fault, gs)]
-    response = simulate(gs, spec.duration_s, fs_hz=spec.fs_hz, faults=faults,
-                        settle_s=spec.settle_s)  # fmt: skip
-    records = []
+    try:
+        responses: list = _responses(batch, gearset, spec)
+    except Exception:
+        if len(batch) == 1:
+            raise
+        responses = []
+        for case in batch:
+            try:
+                responses += _responses((case,), gearset, spec)
+            except Exception as error:  # reported for this case alone
+                responses.append(error)
+    records: list[list[tuple[str, bytes]] | Exception] = []
     with tempfile.TemporaryDirectory(prefix="epicycle-sweep-") as scratch:
-        for (snr, seed), name in zip(case.noise, case.record_names, strict=True):
-            path = response.with_noise(snr, seed).save(Path(scratch) / name, channels,
-                                                       states=False)  # fmt: skip
-            records.append((name, path.read_bytes()))
+        for case, response in zip(batch, responses, strict=True):
+            if isinstance(response, Exception):
+                records.append(response)
+                continue
+            records.append([])
+            for (snr, seed), name in zip(case.noise, case.record_names, strict=True):
+                path = response.with_noise(snr, seed).save(Path(scratch) / name, channels,
+                                                           states=False)  # fmt: skip
+                records[-1].append((name, path.read_bytes()))
     return records
 
 
@@ -516,23 +642,31 @@ def _run(gearset: GearSet, spec: SweepSpec, channels: list[str], cases: list[Swe
                 if name in before:
                     with _uninterrupted():
                         store.add(out / name)
-        simulate_case = functools.partial(_simulate_case, gearset=gearset, spec=spec,
-                                          channels=channels)  # fmt: skip
-        results = completed(simulate_case, todo, client, name="epicycle-sweep")
+        simulate_cases = functools.partial(_simulate_cases, gearset=gearset, spec=spec,
+                                           channels=channels)  # fmt: skip
+        # the batches of the whole sweep, less what is finished: fixed by the spec
+        size, groups = batch_size(gearset, spec, channels), fault_groups(gearset, spec)
+        batches = [b for b in (tuple(c for c in batch if c.index not in finished)
+                               for batch in sweep_batches(cases, size, groups)) if b]  # fmt: skip
+        results = completed(simulate_cases, batches, client, name="epicycle-sweep")
         with contextlib.closing(results):
-            for case, records, error in results:
+            for batch, records_of, error in results:
                 if error is not None:
-                    failures.append((case, error))
+                    failures.extend((case, error) for case in batch)
                     continue
-                with _uninterrupted():
-                    for name, image in records:
-                        with atomic_write(out / name) as partial:
-                            partial.write_bytes(image)
-                        if store is not None:
-                            store.add(out / name)
-                    finished.add(case.index)
-                if progress is not None:
-                    progress(len(finished) - kept, len(todo))
+                for case, records in zip(batch, records_of, strict=True):
+                    if isinstance(records, Exception):
+                        failures.append((case, records))
+                        continue
+                    with _uninterrupted():
+                        for name, image in records:
+                            with atomic_write(out / name) as partial:
+                                partial.write_bytes(image)
+                            if store is not None:
+                                store.add(out / name)
+                        finished.add(case.index)
+                    if progress is not None:
+                        progress(len(finished) - kept, len(todo))
     except KeyboardInterrupt:
         interrupted = True
     rows = [row for c in cases if c.index in finished for row in rows_of[c.index]]
@@ -570,9 +704,10 @@ def run_sweep(
         Where the records and the manifest go (created if missing).
     workers
         Start a local dask.distributed cluster of this many worker processes (one thread
-        each) and run one task per simulation on it. Its workers are forked from this
-        process on Linux (they start with the simulator imported here) and spawned
-        elsewhere: a script calling this needs the ``if __name__ == "__main__":`` guard.
+        each) and run one task per batch of simulations (:func:`sweep_batches`) on it.
+        Its workers are forked from this process on Linux (they start with the simulator
+        imported here) and spawned elsewhere: a script calling this needs the
+        ``if __name__ == "__main__":`` guard.
     scheduler
         Or run the tasks on an existing cluster: its scheduler's address. Without
         either, the simulations run here, one after another.
@@ -591,9 +726,11 @@ def run_sweep(
         Called with (simulations done, simulations to run) as they finish.
 
     Every simulation runs with one BLAS thread, and its records are the same bit for
-    bit wherever it ran. The records are written by this process alone, each whole or
-    not at all. A task whose worker dies is run on another; one that fails for good
-    leaves the others to finish.
+    bit wherever it ran and whichever cases shared its batch (they agree with
+    :func:`~epicycle.dynamics.integrate.simulate` to the batch's stated tolerance, see
+    :func:`~epicycle.dynamics.batch.simulate_batch`). The records are written by this
+    process alone, each whole or not at all. A task whose worker dies is run on another;
+    one that fails for good leaves the others to finish.
 
     Raises
     ------
