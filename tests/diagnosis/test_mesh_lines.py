@@ -7,7 +7,14 @@ import pytest
 
 import epicycle
 from epicycle.diagnosis import DiagnosisError, diagnose
-from epicycle.diagnosis.run import MESH_ABSENT_HEALTHY_CONFIDENCE, _lattice_locked_words
+from epicycle.diagnosis.run import (
+    MESH_ABSENT_HEALTHY_CONFIDENCE,
+    MESH_CHECK_SEGMENT_S,
+    MESH_FLOOR_BINS,
+    _check_mesh_lines,
+    _lattice_locked_words,
+    _standing_bins,
+)
 
 FS = 5120.0
 
@@ -65,3 +72,17 @@ def test_frames_locked_a_lattice_step_apart_are_said_to_be_so():
     wander = hz * (1.0 + 0.01 * np.sin(np.linspace(0.0, 6.0, 16)))
     assert "1.01 % apart" in _lattice_locked_words(locked, grc)
     assert _lattice_locked_words(wander, grc) == ""
+
+
+def test_a_long_record_is_checked_segment_by_segment_with_the_same_verdict_on_its_speed(li700):
+    # past MESH_CHECK_SEGMENT_S the spectrum is that of a segment (its memory does not grow
+    # with the record), and the lines of the gear set still tell the speed stated wrong
+    seconds = 2.2 * MESH_CHECK_SEGMENT_S
+    x = _mesh_record(li700, seconds=seconds)
+    standing, step = _standing_bins(x, FS, 1000.0)
+    assert step == pytest.approx(1.0 / MESH_CHECK_SEGMENT_S)
+    assert standing.size < 1000.0 / step + 2 * MESH_FLOOR_BINS + 3
+    assert _check_mesh_lines(x, FS, li700, "record", constant=True) is None
+    with pytest.raises(DiagnosisError, match=r"speed stated \(760 r/min\).*at 70\d\.\d r/min"):
+        _check_mesh_lines(x, FS, li700.with_operating(input_speed_rpm=760.0), "record",
+                          constant=True)  # fmt: skip

@@ -64,6 +64,12 @@ MESH_LINE_SIGNIFICANCE = 4.0
 MESH_FLOOR_BINS = 50
 MESH_SPEED_SEARCH = 0.10
 MESH_SPEED_REACH = 0.05
+# A record longer than this is checked on the mean power spectrum of its segments of this
+# length (Welch's, without overlap): 0.017 Hz bins, far finer than the speed tolerance at
+# any mesh harmonic, and memory that does not grow with the record (one spectrum of an
+# hour at 5120 Hz with the lattice's speed factors took 0.7 GB). The average only steadies
+# the floor: a noise bin passes the line test less often than in one spectrum.
+MESH_CHECK_SEGMENT_S = 60.0
 # A healthy verdict on a record without the gear set's mesh lines: as likely as not.
 MESH_ABSENT_HEALTHY_CONFIDENCE = 0.5
 
@@ -157,12 +163,18 @@ def _mesh_harmonics_hz(gearset, fs: float) -> np.ndarray:
 def _standing_bins(x, fs: float, top_hz: float) -> tuple[np.ndarray, float]:
     """Which bins of the spectrum of ``x`` up to ``top_hz`` a line stands out at (the
     largest bin within one of it ``MESH_LINE_SIGNIFICANCE`` times over the median of the
-    bins within ``MESH_FLOOR_BINS``), and the bin spacing."""
-    spectrum = amplitude_spectrum(x, fs)
-    step = spectrum.resolution_hz
-    top = round(top_hz / step) + MESH_FLOOR_BINS + 2
-    amplitude = spectrum.amplitude[: min(top, spectrum.amplitude.size)]
-    del spectrum
+    bins within ``MESH_FLOOR_BINS``), and the bin spacing; over ``MESH_CHECK_SEGMENT_S``,
+    the root of the segments' summed power (the test is free of scale)."""
+    segment = min(x.size, round(MESH_CHECK_SEGMENT_S * fs))
+    power = None
+    for start in range(0, x.size - segment + 1, segment):
+        spectrum = amplitude_spectrum(x[start : start + segment], fs)
+        step = spectrum.resolution_hz
+        top = min(round(top_hz / step) + MESH_FLOOR_BINS + 2, spectrum.amplitude.size)
+        part = np.square(spectrum.amplitude[:top])
+        del spectrum
+        power = part if power is None else np.add(power, part, out=power)
+    amplitude = np.sqrt(power, out=power)
     floor = scipy.ndimage.median_filter(amplitude, size=2 * MESH_FLOOR_BINS + 1, mode="nearest")
     peak = scipy.ndimage.maximum_filter1d(amplitude, size=3, mode="nearest")
     return peak > MESH_LINE_SIGNIFICANCE * floor, step
