@@ -322,10 +322,10 @@ def _check_tacho_speed(
 def _check_long_enough(record, gs) -> None:
     """Refuse, before the analysis, a record too short to tell the gear set's faults apart,
     naming the file, the length needed and how to get it."""
-    from epicycle.diagnosis import required_duration_s
+    from epicycle.diagnosis import shortest_duration_s
     from epicycle.workflows.demo import diagnosable_duration_s
 
-    need, why = required_duration_s(gs)
+    need, why = shortest_duration_s(gs)
     if record.duration_s < need:
         speed = gs.spec.operating.input_speed * 60.0 / (2.0 * math.pi)
         raise fail(

@@ -256,12 +256,17 @@ class _WrittenChannel:
 
 def _diagnosable(gs, duration_s: float) -> str:
     """Whether ``epicycle diagnose`` takes a record this long, and if not what it needs."""
-    from epicycle.diagnosis import required_duration_s
+    from epicycle.diagnosis import required_duration_s, shortest_duration_s
     from epicycle.workflows.demo import diagnosable_duration_s
 
-    need, why = required_duration_s(gs)
-    if duration_s >= need:
+    need, why = shortest_duration_s(gs)
+    resolved, unresolved = required_duration_s(gs)
+    if duration_s >= resolved:
         return "yes"
+    if duration_s >= need:
+        return (f"yes, but {resolved:.3g} s is needed {unresolved}: shorter, the diagnosis "
+                f"names them as one group (--duration {diagnosable_duration_s(gs):g} resolves "
+                "them)")  # fmt: skip
     return (f"no: 'epicycle diagnose' needs at least {need:.3g} s {why}; "
             f"--duration {diagnosable_duration_s(gs):g} makes such a record")  # fmt: skip
 

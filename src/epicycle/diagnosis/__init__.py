@@ -13,6 +13,7 @@ Diagnosing
 ----------
 diagnose                      -- the verdict on one record (Li et al. 2017, automated)
 required_duration_s           -- shortest record that resolves the set's fault signatures
+shortest_duration_s           -- shortest record diagnose accepts (close frequencies grouped)
 DiagnosisError                -- a record that cannot be diagnosed as asked, and why
 
 Results
@@ -44,7 +45,12 @@ from epicycle.diagnosis.candidates import (
 from epicycle.diagnosis.decision import decide
 from epicycle.diagnosis.features import Features, HarmonicComb, extract_features
 from epicycle.diagnosis.result import Diagnosis, Finding
-from epicycle.diagnosis.run import DiagnosisError, diagnose, required_duration_s
+from epicycle.diagnosis.run import (
+    DiagnosisError,
+    diagnose,
+    required_duration_s,
+    shortest_duration_s,
+)
 
 __all__ = [
     "Candidate",
@@ -60,4 +66,5 @@ __all__ = [
     "healthy_envelope_lines_hz",
     "required_duration_s",
     "shaft_order_lines_hz",
+    "shortest_duration_s",
 ]

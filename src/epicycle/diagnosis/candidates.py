@@ -33,11 +33,18 @@ __all__ = [
     "candidates",
     "harmonic_gaps_hz",
     "healthy_envelope_lines_hz",
+    "resolving_duration_s",
     "shaft_order_lines_hz",
+    "told_apart",
 ]
 
 CandidateKind = Literal["sun", "ring", "planet", "gear", "bearing"]
 _DEFECTS = ("outer", "inner", "element")
+# Frequency bins needed between two fault frequencies for the envelope to tell them apart
+# (a Hann-windowed line spreads over ±2 bins; its peak is resolved from a neighbour 2 bins
+# away). Fault frequencies closer than SAME_FREQUENCY_HZ are one frequency at any length.
+RESOLVING_BINS = 2.0
+SAME_FREQUENCY_HZ = 1e-9
 
 
 @dataclass(frozen=True)
@@ -305,3 +312,30 @@ def harmonic_gaps_hz(fault_hz: float, neighbours_hz: NDArray, harmonics: int) ->
     below = np.abs(lines - neighbours[np.clip(at - 1, 0, neighbours.size - 1)])
     above = np.abs(neighbours[np.clip(at, 0, neighbours.size - 1)] - lines)
     return np.minimum(below, above)
+
+
+def resolving_duration_s(a_hz: float, b_hz: float) -> float:
+    """Shortest record (s) whose envelope tells the fault frequencies ``a_hz`` and ``b_hz``
+    apart: ``RESOLVING_BINS`` frequency bins of 1/T between them; infinite for one
+    frequency (closer than ``SAME_FREQUENCY_HZ``).
+
+    >>> round(resolving_duration_s(8.0, 8.0 + 2.0 / 3.0), 9), resolving_duration_s(7.5, 7.5)
+    (3.0, inf)
+    """
+    gap = abs(a_hz - b_hz)
+    return math.inf if gap < SAME_FREQUENCY_HZ else RESOLVING_BINS / gap
+
+
+def told_apart(a_hz: float, b_hz: float, n_samples: int, fs: float) -> bool:
+    """Whether a record of ``n_samples`` at ``fs`` tells two fault frequencies apart: it has
+    the samples :func:`resolving_duration_s` asks for, rounded (a record simulated of
+    exactly that length has ``round(T·fs)`` samples, which can fall a fraction of a sample
+    short of T).
+
+    >>> told_apart(8.0, 8.0 + 2.0 / 3.0, 3 * 5120, 5120.0)
+    True
+    >>> told_apart(8.0, 8.0 + 2.0 / 3.0, 2 * 5120, 5120.0), told_apart(7.5, 7.5, 10**9, 5120.0)
+    (False, False)
+    """
+    need = resolving_duration_s(a_hz, b_hz)
+    return math.isfinite(need) and n_samples >= round(need * fs)

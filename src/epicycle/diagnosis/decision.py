@@ -64,7 +64,7 @@ import math
 
 import numpy as np
 
-from epicycle.diagnosis.candidates import Candidate
+from epicycle.diagnosis.candidates import Candidate, resolving_duration_s, told_apart
 from epicycle.diagnosis.confidence_table import CONFIDENCE_TABLE
 from epicycle.diagnosis.features import (
     BASELINE_GAIN,
@@ -207,10 +207,27 @@ def _band_words(features: Features) -> str:
     return words + f": the envelope is taken in {low:.0f}–{high:.0f} Hz"
 
 
-def _same_frequency(a: Candidate, b: Candidate, resolution_hz: float) -> bool:
-    """Fault frequencies the envelope cannot tell apart: less than a frequency bin apart
-    (the record length check keeps distinct ones at least two bins apart)."""
-    return abs(a.fault_hz - b.fault_hz) < resolution_hz
+def _same_frequency(a: Candidate, b: Candidate, features: Features) -> bool:
+    """Fault frequencies the record's envelope cannot tell apart: one frequency, or two
+    closer than the record resolves (:func:`~epicycle.diagnosis.candidates.told_apart`;
+    the record length check lets only those of one stage be so close)."""
+    n_samples = round(features.duration_s * features.fs_hz)
+    return not told_apart(a.fault_hz, b.fault_hz, n_samples, features.fs_hz)
+
+
+def _unresolved(group: list[Candidate]) -> float:
+    """The record length (s) that would tell the group's fault frequencies apart; 0 when
+    they are one frequency."""
+    lengths = [resolving_duration_s(a.fault_hz, b.fault_hz) for a in group for b in group]
+    return max((t for t in lengths if math.isfinite(t)), default=0.0)
+
+
+def _unresolved_words(features: Features, group: list[Candidate], need_s: float) -> str:
+    """The group's members with their fault frequencies, as not told apart by the record."""
+    members = " or ".join(f"{c.member} ({c.fault_hz:.3f} Hz)" for c in group)
+    return (
+        f"{members}, not told apart by a {features.duration_s:.3g} s record; {need_s:.3g} s would"
+    )
 
 
 def _interval_tolerance_s(candidate: Candidate) -> float:
@@ -373,7 +390,8 @@ def decide(
             if before > 0
             else ", absent from the baseline"
         )
-    group = [c for c in features.candidates.values() if _same_frequency(c, best, resolution)]
+    group = [c for c in features.candidates.values() if _same_frequency(c, best, features)]
+    unresolved_s = _unresolved(group)
     damage_evidence = (
         _scored("damage", "comb", detect_score)
         if impulsive
@@ -384,7 +402,12 @@ def decide(
             "damage",
             f"the envelope shows {comb.n_counted} of {comb.n_usable} usable harmonics of "
             f"{comb.fault_hz:.3f} Hz, the fault frequency of "
-            f"{' and '.join(c.member for c in group)}, holding {100 * comb.fraction:.1f} % "
+            + (
+                _unresolved_words(features, group, unresolved_s)
+                if unresolved_s
+                else " and ".join(c.member for c in group)
+            )
+            + f", holding {100 * comb.fraction:.1f} % "
             f"of the envelope's line power{gain}"
             + ("" if impulsive else " (on a record the impulsiveness gate calls quiet)"),
             supports=True,
@@ -421,7 +444,21 @@ def decide(
         )
     )
     findings.extend(sideband_findings)
-    member = None if open_with is not None else _member(features, group, findings)
+    if open_with is not None:
+        member = None
+    elif unresolved_s:
+        member = None
+        findings.append(
+            Finding(
+                "member",
+                f"{_unresolved_words(features, group, unresolved_s)}: the part is left open "
+                "between them",
+                supports=False,
+                **_scored("member", "open", 1.0 / len(group)),
+            )
+        )
+    else:
+        member = _member(features, group, findings)
     if member is not None:
         chosen = features.candidates[member]
         stage = chosen.stages[0] if len(chosen.stages) == 1 else None

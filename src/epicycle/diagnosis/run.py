@@ -17,6 +17,7 @@ from epicycle.diagnosis.candidates import (
     candidates,
     harmonic_gaps_hz,
     healthy_envelope_lines_hz,
+    resolving_duration_s,
 )
 from epicycle.diagnosis.decision import decide
 from epicycle.diagnosis.features import (
@@ -36,13 +37,12 @@ from epicycle.signal.spectrum import amplitude_spectrum
 from epicycle.signal.speed import speed_variation, track_speed
 from epicycle.signal.tsa import order_track, tacho_pulse_times
 
-__all__ = ["DiagnosisError", "diagnose", "required_duration_s"]
+__all__ = ["DiagnosisError", "diagnose", "required_duration_s", "shortest_duration_s"]
 
-# Frequency bins needed between two fault frequencies for the envelope to tell them apart
-# (a Hann-windowed line spreads over ±2 bins; its peak is resolved from a neighbour 2 bins
-# away).
-RESOLVING_BINS = 2.0
 PAIR_PERIODS = 8
+# The lowest fault frequency's line must stand clear of the envelope's mean at 0 Hz: its
+# ±2-bin window lobe and the RESOLVING_BINS beyond it.
+MIN_FAULT_PERIODS = 4
 # Tacho-less speed tracking (signal/speed.py): the mesh harmonics and planet-pass sidebands
 # demodulated; whether the speed moves at all, from consecutive frames of the record's
 # middle (the speeds of those whose lines stand out of the noise must range, 5th-95th
@@ -78,25 +78,33 @@ class DiagnosisError(EpicycleError, ValueError):
     """A record that cannot be diagnosed as asked; the message says why and what is needed."""
 
 
-def required_duration_s(gearset) -> tuple[float, str]:
-    """Shortest record that resolves the gear set's fault signatures, and why.
+def _duration_needs(gearset) -> list[tuple[float, str, bool]]:
+    """What each of the gear set's fault signatures needs of a record's length: (seconds,
+    why, whether a shorter record is still diagnosed, with the two frequencies as one
+    group).
 
     Two fault frequencies f_a ≠ f_b are resolved by a record of ``2 / |f_a − f_b|`` seconds
-    (two frequency bins), and the impulse pairs of a planet need ``8`` planet periods. A
-    candidate's comb needs enough of its harmonics (``DETECTION_HARMONIC_SHARE`` of them)
-    clear of the lines the healthy set makes by itself: harmonic k, a gap g_k from the
-    nearest such line, is clear of it in a record of ``AMBIGUITY_BINS / g_k`` seconds (the
-    gaps are the kinematics', fixed at any speed error). A candidate whose harmonics all
-    sit on healthy lines (a fixed ring's fault frequency is the planet pass) is not
-    waited for: no length separates it, and without a baseline it is reported as hidden.
+    (two frequency bins). When every candidate at the two frequencies works in one stage, a
+    shorter record leaves them one group, which the verdict names with its stage and leaves
+    the part open between (:func:`~epicycle.diagnosis.decision.decide`); across stages the
+    stage itself would be lost, and the record is refused. The impulse pairs of a planet
+    need ``PAIR_PERIODS`` planet periods. A candidate's comb needs enough of its harmonics
+    (``DETECTION_HARMONIC_SHARE`` of them) clear of the lines the healthy set makes by
+    itself: harmonic k, a gap g_k from the nearest such line, is clear of it in a record of
+    ``AMBIGUITY_BINS / g_k`` seconds (the gaps are the kinematics', fixed at any speed
+    error). A candidate whose harmonics all sit on healthy lines (a fixed ring's fault
+    frequency is the planet pass) is not waited for: no length separates it, and without a
+    baseline it is reported as hidden.
     """
     found = candidates(gearset)
+    needs = []
     freqs = sorted({round(c.fault_hz, 9) for c in found})
-    need, why = 0.0, ""
     for a, b in itertools.pairwise(freqs):
-        t = RESOLVING_BINS / (b - a)
-        if t > need:
-            need, why = t, f"to tell the fault frequencies {a:.3f} Hz and {b:.3f} Hz apart"
+        near = [c for c in found if min(abs(c.fault_hz - a), abs(c.fault_hz - b)) < 1e-9]
+        one_stage = bool(set.intersection(*(set(c.stages) for c in near)))
+        needs.append((resolving_duration_s(a, b),
+                      f"to tell the fault frequencies {a:.3f} Hz and {b:.3f} Hz apart",
+                      one_stage))  # fmt: skip
     top = (COMB_HARMONICS + 1) * max(c.fault_hz for c in found)
     healthy = np.asarray(healthy_envelope_lines_hz(gearset, top))
     clear = math.ceil(DETECTION_HARMONIC_SHARE * COMB_HARMONICS)
@@ -104,15 +112,48 @@ def required_duration_s(gearset) -> tuple[float, str]:
         gap = np.sort(harmonic_gaps_hz(c.fault_hz, healthy, COMB_HARMONICS))[::-1][clear - 1]
         if gap <= 1e-9 * c.fault_hz:
             continue  # on healthy lines at any length
-        if AMBIGUITY_BINS / gap > need:
-            need = AMBIGUITY_BINS / gap
-            why = (f"for {clear} harmonics of {c.member}'s fault frequency "
-                   f"({c.fault_hz:.3f} Hz) to stand clear of the healthy set's lines")  # fmt: skip
+        needs.append((AMBIGUITY_BINS / gap,
+                      f"for {clear} harmonics of {c.member}'s fault frequency "
+                      f"({c.fault_hz:.3f} Hz) to stand clear of the healthy set's lines",
+                      False))  # fmt: skip
     periods = [c.period_s for c in found if c.period_s]
-    if periods and PAIR_PERIODS * max(periods) > need:
-        need = PAIR_PERIODS * max(periods)
-        why = f"for {PAIR_PERIODS} planet periods of {max(periods):.4f} s (impulse pairs)"
+    if periods:
+        needs.append((PAIR_PERIODS * max(periods),
+                      f"for {PAIR_PERIODS} planet periods of {max(periods):.4f} s (impulse "
+                      "pairs)", False))  # fmt: skip
+    lowest = min(c.fault_hz for c in found)
+    needs.append((MIN_FAULT_PERIODS / lowest,
+                  f"for {MIN_FAULT_PERIODS} periods of the lowest fault frequency "
+                  f"({lowest:.3f} Hz)", False))  # fmt: skip
+    return needs
+
+
+def _longest(needs) -> tuple[float, str]:
+    """The longest of ``needs`` (the first on a tie), and why."""
+    need, why = 0.0, ""
+    for t, words, _ in needs:
+        if t > need:
+            need, why = t, words
     return need, why
+
+
+def required_duration_s(gearset) -> tuple[float, str]:
+    """Shortest record that resolves every one of the gear set's fault signatures, and why
+    (:func:`_duration_needs`: two frequency bins between any two fault frequencies, the
+    planet periods of the impulse pairs, combs clear of the healthy set's lines). What
+    ``simulate``, ``sweep`` and ``demo`` make; :func:`shortest_duration_s` is what
+    :func:`diagnose` accepts."""
+    return _longest(_duration_needs(gearset))
+
+
+def shortest_duration_s(gearset) -> tuple[float, str]:
+    """Shortest record :func:`diagnose` accepts, and why: what
+    :func:`required_duration_s` asks, except that fault frequencies of one stage closer
+    than the record resolves are diagnosed as one group (the verdict leaves the part open
+    between them, and a finding says what length would tell them apart), and at least
+    ``MIN_FAULT_PERIODS`` periods of the lowest fault frequency.
+    """
+    return _longest([n for n in _duration_needs(gearset) if not n[2]])
 
 
 def _check_sampling(x: np.ndarray, fs: float, gearset, *, label: str) -> None:
@@ -125,7 +166,7 @@ def _check_sampling(x: np.ndarray, fs: float, gearset, *, label: str) -> None:
             f"({max(SIDEBAND_HARMONICS)} × {mesh:g} Hz with its sidebands up to {top:g} Hz): "
             f"sample above {2 * top:g} Hz"
         )
-    need, why = required_duration_s(gearset)
+    need, why = shortest_duration_s(gearset)
     have = x.size / fs
     # a record of exactly ``need`` seconds has round(need·fs) samples (as simulate makes it),
     # which can fall a fraction of a sample short of ``need``

@@ -15,7 +15,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from epicycle.diagnosis import Diagnosis, DiagnosisError, diagnose, required_duration_s
+from epicycle.diagnosis import (
+    Diagnosis,
+    DiagnosisError,
+    diagnose,
+    required_duration_s,
+    shortest_duration_s,
+)
 from epicycle.dynamics.sensors import default_channel
 from epicycle.io.files import atomic_write
 from epicycle.io.records import Record
@@ -113,7 +119,7 @@ def run_demo(
             f"{out} already holds demo output ({clashes[0].name}, …); choose another "
             f"directory or pass {overwrite_hint} to overwrite it"
         )
-    need, why = required_duration_s(gearset)
+    need, why = shortest_duration_s(gearset)
     if duration_s is None:
         duration_s = diagnosable_duration_s(gearset)
     elif duration_s < need:
