@@ -249,3 +249,20 @@ def test_a_gear_set_that_is_none_of_those_is_refused_saying_what_to_pass(gearset
 def test_a_speed_no_gear_set_runs_at_is_refused(li2017, speed):
     with pytest.raises(DiagnosisError, match="speed_rpm must be a"):
         diagnose(np.random.default_rng(0).normal(size=30000), 5120.0, li2017, speed_rpm=speed)
+
+
+@pytest.mark.parametrize("description", ["li2017", "simple_planetary.toml"])
+def test_a_set_whose_closest_fault_frequencies_span_stages_is_refused_short_of_resolving_them(
+    description,
+):
+    # li2017's 8 Hz (p1, stage 1) and 8.667 Hz (p2s, p2r, stage 2): a record that cannot
+    # part them could not name the stage, so the length that resolves them stays the least
+    # the diagnosis takes (the simple set's planet periods decide both)
+    from pathlib import Path
+
+    from epicycle.diagnosis import shortest_duration_s
+    from epicycle.gearset import load, load_preset
+
+    examples = Path(__file__).parents[2] / "examples"
+    gs = load(examples / description) if description.endswith(".toml") else load_preset(description)
+    assert shortest_duration_s(gs) == required_duration_s(gs)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import epicycle
-from epicycle.diagnosis import required_duration_s
+from epicycle.diagnosis import DiagnosisError, diagnose, required_duration_s, shortest_duration_s
 from epicycle.diagnosis.candidates import candidates, healthy_envelope_lines_hz
 from epicycle.diagnosis.features import COMB_HARMONICS, comb_search_hz
 from epicycle.gearset.faults import parse_fault
@@ -87,6 +87,56 @@ def test_the_record_asked_for_is_what_separates_the_closest_fault_frequencies():
     # (the fault frequencies are compared rounded to 1e-9 Hz)
     assert need == pytest.approx(2.0 / abs(element.fault_hz - sun.fault_hz), rel=1e-6)
     assert "5.209 Hz and 5.232 Hz" in why
+
+
+#: A short record of grc750 at its own speed, made by hand: the first three harmonics of
+#: every mesh, a 2 kHz resonance rung once per fault period of one candidate, white noise.
+SHORT_FS_HZ, SHORT_S = 6400.0, 25.0
+
+
+def _struck_record(member: str, duration_s: float) -> np.ndarray:
+    gearset = _gearset()
+    t = np.arange(round(duration_s * SHORT_FS_HZ)) / SHORT_FS_HZ
+    rng = np.random.default_rng(0)
+    x = rng.normal(scale=0.5, size=t.size)
+    for stage in gearset.kinematics.all_stages.values():
+        for k in (1, 2, 3):
+            x += np.cos(2 * np.pi * k * stage.mesh_frequency_hz * t + rng.uniform(0, 2 * np.pi)) / k
+    fault_hz = next(c.fault_hz for c in candidates(gearset) if c.member == member)
+    strikes = np.zeros(t.size)
+    strikes[np.round(np.arange(0.0, duration_s, 1.0 / fault_hz) * SHORT_FS_HZ).astype(int)] = 1
+    after = np.arange(64) / SHORT_FS_HZ
+    ringing = np.exp(-600.0 * after) * np.sin(2 * np.pi * 2000.0 * after)
+    return x + 3.0 * np.convolve(strikes, ringing)[: t.size]
+
+
+def test_a_record_too_short_to_part_the_sun_from_the_planet_bearing_is_still_diagnosed():
+    """The sun and the planet bearing's element (stage 1 both) need 87 s; what else the
+    diagnosis needs (the high-speed pinion's comb clear of the healthy lines) is shorter."""
+    gearset = _gearset()
+    accepted, why = shortest_duration_s(gearset)
+    assert accepted < SHORT_S < required_duration_s(gearset)[0]
+    assert "g4" in why
+
+
+def test_a_comb_at_two_unresolved_fault_frequencies_names_both_and_the_length_that_parts_them():
+    diagnosis = diagnose(_struck_record("s", SHORT_S), SHORT_FS_HZ, _gearset())
+    assert (diagnosis.verdict, diagnosis.stage, diagnosis.member) == ("damaged", "1", None)
+    member = next(f for f in diagnosis.findings if f.step == "member")
+    assert "s (5.209 Hz) or pl.element (5.232 Hz)" in member.statement
+    assert "not told apart by a 25 s record; 87.4 s would" in member.statement
+    assert member.supports is False
+
+
+def test_a_comb_elsewhere_in_the_short_record_is_named_as_usual():
+    diagnosis = diagnose(_struck_record("g4", SHORT_S), SHORT_FS_HZ, _gearset())
+    assert (diagnosis.verdict, diagnosis.stage, diagnosis.member) == ("damaged", "3", "g4")
+
+
+def test_a_record_shorter_than_the_other_signatures_need_is_refused():
+    need, _ = shortest_duration_s(_gearset())
+    with pytest.raises(DiagnosisError, match="g4's fault frequency"):
+        diagnose(_struck_record("g4", 0.9 * need), SHORT_FS_HZ, _gearset())
 
 
 @pytest.mark.slow
