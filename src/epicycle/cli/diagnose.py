@@ -320,8 +320,9 @@ def _check_tacho_speed(
 
 
 def _check_long_enough(record, gs) -> None:
-    """Refuse, before the analysis, a record too short to tell the gear set's faults apart,
-    naming the file, the length needed and how to get it."""
+    """Refuse, before the analysis, a record shorter than the diagnosis accepts
+    (:func:`~epicycle.diagnosis.shortest_duration_s`), naming the file, the length needed
+    and how to get it."""
     from epicycle.diagnosis import shortest_duration_s
     from epicycle.workflows.demo import diagnosable_duration_s
 

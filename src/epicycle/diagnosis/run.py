@@ -121,10 +121,6 @@ def _duration_needs(gearset) -> list[tuple[float, str, bool]]:
         needs.append((PAIR_PERIODS * max(periods),
                       f"for {PAIR_PERIODS} planet periods of {max(periods):.4f} s (impulse "
                       "pairs)", False))  # fmt: skip
-    lowest = min(c.fault_hz for c in found)
-    needs.append((MIN_FAULT_PERIODS / lowest,
-                  f"for {MIN_FAULT_PERIODS} periods of the lowest fault frequency "
-                  f"({lowest:.3f} Hz)", False))  # fmt: skip
     return needs
 
 
@@ -151,9 +147,15 @@ def shortest_duration_s(gearset) -> tuple[float, str]:
     :func:`required_duration_s` asks, except that fault frequencies of one stage closer
     than the record resolves are diagnosed as one group (the verdict leaves the part open
     between them, and a finding says what length would tell them apart), and at least
-    ``MIN_FAULT_PERIODS`` periods of the lowest fault frequency.
+    ``MIN_FAULT_PERIODS`` periods of the lowest fault frequency (never more than
+    :func:`required_duration_s`).
     """
-    return _longest([n for n in _duration_needs(gearset) if not n[2]])
+    needs = _duration_needs(gearset)
+    lowest = min(c.fault_hz for c in candidates(gearset))
+    floor = (MIN_FAULT_PERIODS / lowest,
+             f"for {MIN_FAULT_PERIODS} periods of the lowest fault frequency ({lowest:.3f} Hz)",
+             False)  # fmt: skip
+    return min(_longest([n for n in [*needs, floor] if not n[2]]), _longest(needs))
 
 
 def _check_sampling(x: np.ndarray, fs: float, gearset, *, label: str) -> None:
@@ -653,8 +655,10 @@ def diagnose(
     Raises
     ------
     DiagnosisError
-        For an empty, constant or non-finite record, a record too short to resolve the
-        gear set's fault frequencies (the message gives the length needed), ``fs`` below
+        For an empty, constant or non-finite record, a record shorter than
+        :func:`shortest_duration_s` (the message gives the length needed; fault
+        frequencies of one stage closer than a longer record resolves are diagnosed as one
+        group, the part left open with the length that would part them), ``fs`` below
         twice the highest mesh harmonic examined, a tacho without enough pulses, or a
         ``speed_rpm`` that is not a finite, non-zero number; for a constant-speed record
         whose mesh harmonics stand at another speed than the one stated (the message
