@@ -514,7 +514,7 @@ def check_sweep(
 def undiagnosable_speeds(gearset: GearSet, spec: SweepSpec) -> dict[float, float]:
     """The speeds (r/min) of ``spec`` at which its records are too short for
     :func:`~epicycle.diagnosis.diagnose` (and ``epicycle diagnose``), each with the length
-    the diagnosis needs there (s, :func:`~epicycle.diagnosis.required_duration_s`); empty
+    the diagnosis needs there (s, :func:`~epicycle.diagnosis.shortest_duration_s`); empty
     when every record can be diagnosed. The slower the speed, the longer the record needed.
 
     >>> import epicycle
@@ -525,11 +525,11 @@ def undiagnosable_speeds(gearset: GearSet, spec: SweepSpec) -> dict[float, float
     >>> undiagnosable_speeds(li2017, spec.model_copy(update={"duration_s": 7}))
     {}
     """
-    from epicycle.diagnosis import required_duration_s
+    from epicycle.diagnosis import shortest_duration_s
 
     short = {}
     for rpm in spec.speeds_rpm:
-        need, _ = required_duration_s(gearset.with_operating(input_speed_rpm=rpm))
+        need, _ = shortest_duration_s(gearset.with_operating(input_speed_rpm=rpm))
         # as the diagnosis counts: a record has round(duration·fs) samples
         if round(spec.duration_s * spec.fs_hz) < round(need * spec.fs_hz):
             short[rpm] = need
