@@ -9,8 +9,10 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from hypothesis import strategies as st
 
+from epicycle.diagnosis.candidates import candidates
 from epicycle.gearset import GearSet, GearSetSpec, build_gearset
 from epicycle.gearset.plausibility import STEEL_DENSITY
 
@@ -490,3 +492,21 @@ def grc750_estimated(**options: str | None) -> GearSet:
     from epicycle.gearset.loader import loads
 
     return loads(grc750_estimated_toml(**options), "grc750 with estimated bodies")
+
+
+def struck_record(gearset: GearSet, member: str, duration_s: float, fs_hz: float):
+    """A record made by hand at ``gearset``'s own speed: the first three harmonics of every
+    mesh, a 2 kHz resonance rung once per fault period of the candidate ``member``, white
+    noise (a quick record for what the diagnosis does with a comb at one fault frequency)."""
+    t = np.arange(round(duration_s * fs_hz)) / fs_hz
+    rng = np.random.default_rng(0)
+    x = rng.normal(scale=0.5, size=t.size)
+    for stage in gearset.kinematics.all_stages.values():
+        for k in (1, 2, 3):
+            x += np.cos(2 * np.pi * k * stage.mesh_frequency_hz * t + rng.uniform(0, 2 * np.pi)) / k
+    fault_hz = next(c.fault_hz for c in candidates(gearset) if c.member == member)
+    strikes = np.zeros(t.size)
+    strikes[np.round(np.arange(0.0, duration_s, 1.0 / fault_hz) * fs_hz).astype(int)] = 1
+    after = np.arange(64) / fs_hz
+    ringing = np.exp(-600.0 * after) * np.sin(2 * np.pi * 2000.0 * after)
+    return x + 3.0 * np.convolve(strikes, ringing)[: t.size]

@@ -56,6 +56,22 @@ def test_diagnose_refuses_what_it_cannot_do(saved, record, extra, says):
     assert says in result.output.replace("\n", " ")
 
 
+def test_a_grc750_record_too_short_to_part_the_sun_from_a_planet_bearing_is_diagnosed(tmp_path):
+    # 25 s: the sun's 5.209 Hz and the planet bearing's 2 x BSF, 5.232 Hz, need 87.4 s
+    from epicycle.gearset import load_preset
+
+    from builders import struck_record
+
+    path = tmp_path / "grc750.npy"
+    np.save(path, struck_record(load_preset("grc750"), "s", 25.0, 6400.0))
+    args = ["diagnose", str(path), "--fs", "6400", "--preset", "grc750", "--speed", "22.1"]
+    result = runner.invoke(app, [*args, "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert (data["verdict"], data["stage"], data["member"]) == ("damaged", "1", None)
+    assert any("87.4 s would" in f["statement"] for f in data["findings"])
+
+
 def test_a_plain_array_needs_fs_and_speed(tmp_path):
     path = tmp_path / "x.npy"
     np.save(path, np.random.default_rng(0).normal(size=40_000))

@@ -22,7 +22,7 @@ from epicycle.diagnosis.candidates import candidates, healthy_envelope_lines_hz
 from epicycle.diagnosis.features import COMB_HARMONICS, comb_search_hz
 from epicycle.gearset.faults import parse_fault
 
-from builders import diagnose_channel, grc750_estimated
+from builders import diagnose_channel, grc750_estimated, struck_record
 
 #: White noise as strong as the whole noise-free signal.
 SNR_DB = 0.0
@@ -89,25 +89,12 @@ def test_the_record_asked_for_is_what_separates_the_closest_fault_frequencies():
     assert "5.209 Hz and 5.232 Hz" in why
 
 
-#: A short record of grc750 at its own speed, made by hand: the first three harmonics of
-#: every mesh, a 2 kHz resonance rung once per fault period of one candidate, white noise.
+#: A short record of grc750 made by hand (builders.struck_record).
 SHORT_FS_HZ, SHORT_S = 6400.0, 25.0
 
 
 def _struck_record(member: str, duration_s: float) -> np.ndarray:
-    gearset = _gearset()
-    t = np.arange(round(duration_s * SHORT_FS_HZ)) / SHORT_FS_HZ
-    rng = np.random.default_rng(0)
-    x = rng.normal(scale=0.5, size=t.size)
-    for stage in gearset.kinematics.all_stages.values():
-        for k in (1, 2, 3):
-            x += np.cos(2 * np.pi * k * stage.mesh_frequency_hz * t + rng.uniform(0, 2 * np.pi)) / k
-    fault_hz = next(c.fault_hz for c in candidates(gearset) if c.member == member)
-    strikes = np.zeros(t.size)
-    strikes[np.round(np.arange(0.0, duration_s, 1.0 / fault_hz) * SHORT_FS_HZ).astype(int)] = 1
-    after = np.arange(64) / SHORT_FS_HZ
-    ringing = np.exp(-600.0 * after) * np.sin(2 * np.pi * 2000.0 * after)
-    return x + 3.0 * np.convolve(strikes, ringing)[: t.size]
+    return struck_record(_gearset(), member, duration_s, SHORT_FS_HZ)
 
 
 def test_a_record_too_short_to_part_the_sun_from_the_planet_bearing_is_still_diagnosed():
