@@ -120,6 +120,17 @@ def test_a_strike_length_expected_interval_is_not_measured(peer_600, carrier_fea
     assert "within one strike" in finding.statement
 
 
+def _no_comb_counts(features):
+    """``features`` with every comb's harmonics taken as absent."""
+    return dataclasses.replace(
+        features,
+        combs={
+            m: dataclasses.replace(c, present=np.zeros_like(c.present), fraction=0.0)
+            for m, c in features.combs.items()
+        },
+    )
+
+
 def _quiet(features):
     """``features`` with every band of its kurtogram half as far above Gaussian noise as
     the damage gate asks."""
@@ -152,15 +163,7 @@ def test_a_comb_counting_as_damage_under_the_gate_is_damage_at_lower_confidence(
 
 
 def test_the_gate_says_it_decided_when_no_comb_counts(peer_600, carrier_features):
-    features = _quiet(carrier_features)
-    # no comb counts: every harmonic taken as absent
-    features = dataclasses.replace(
-        features,
-        combs={
-            m: dataclasses.replace(c, present=np.zeros_like(c.present), fraction=0.0)
-            for m, c in features.combs.items()
-        },
-    )
+    features = _no_comb_counts(_quiet(carrier_features))
     d = decide(features, peer_600)
     assert d.verdict == "healthy"
     gate = next(f for f in d.findings if f.step == "impulsiveness")
@@ -177,13 +180,7 @@ def test_the_gate_says_it_decided_when_no_comb_counts(peer_600, carrier_features
 def test_combs_deciding_healthy_say_so(peer_600, carrier_features):
     # the damaged record's kurtogram (past the gate) with no comb counting: the combs decide
     assert carrier_features.kurtosis_significance >= KURTOSIS_SIGNIFICANCE
-    features = dataclasses.replace(
-        carrier_features,
-        combs={
-            m: dataclasses.replace(c, present=np.zeros_like(c.present), fraction=0.0)
-            for m, c in carrier_features.combs.items()
-        },
-    )
+    features = _no_comb_counts(carrier_features)
     d = decide(features, peer_600)
     assert d.verdict == "healthy"
     damage = next(f for f in d.findings if f.step == "damage")

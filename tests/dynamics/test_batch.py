@@ -15,7 +15,7 @@ from epicycle.dynamics.newmark import lockstep_key
 from epicycle.dynamics.stepping import choose_step
 from epicycle.gearset.faults import parse_fault
 
-from builders import build, rig_drivetrain, simple_set
+from builders import build, rig_with_motor_bearing, simple_set
 
 RECORD_S = 0.04
 SETTLE_S = 0.01
@@ -154,12 +154,7 @@ def test_a_speed_ripple_and_double_precision_are_applied_as_simulate_applies_the
 def test_a_bearing_defect_strikes_a_batched_case_as_it_strikes_it_alone():
     # the defect's force history enters the tiled product's result case by case; the
     # healthy case beside it must not feel it
-    description = rig_drivetrain()
-    description["bearings"]["mb"] = {
-        "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
-        "pitch_diameter": "39.04 mm", "elements": "balls",
-    }  # fmt: skip
-    rig = build(description)
+    rig = build(rig_with_motor_bearing())
     defect = [parse_fault("bearing_outer:mb:width=1mm", rig)]
     batch = simulate_batch([BatchCase(rig, defect), BatchCase(rig)], 0.1, settle_s=0.0)
     for faults, response in zip((defect, []), batch, strict=True):

@@ -21,17 +21,12 @@ from epicycle.dynamics.bearing_defect import (
 )
 from epicycle.gearset.faults import BearingDefect, FaultSpecError, parse_fault
 
-from builders import build, rig_drivetrain
+from builders import build, rig_drivetrain, rig_with_motor_bearing
 
 
 @pytest.fixture(scope="module")
 def rig():
-    description = rig_drivetrain()
-    description["bearings"]["mb"] = {
-        "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
-        "pitch_diameter": "39.04 mm", "elements": "balls",
-    }  # fmt: skip
-    return build(description)
+    return build(rig_with_motor_bearing())
 
 
 def _force(gearset, spec):

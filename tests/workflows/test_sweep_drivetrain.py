@@ -5,16 +5,11 @@ from __future__ import annotations
 from epicycle.gearset.faults import parse_fault
 from epicycle.workflows.sweep import fault_labels
 
-from builders import build, rig_drivetrain
+from builders import build, rig_with_motor_bearing
 
 
 def test_a_sweep_labels_bearing_defects_and_fixed_axis_gears_as_their_candidates():
-    description = rig_drivetrain()
-    description["bearings"]["mb"] = {
-        "on": "motor", "rolling_elements": 9, "element_diameter": "7.94 mm",
-        "pitch_diameter": "39.04 mm",
-    }  # fmt: skip
-    rig = build(description)
+    rig = build(rig_with_motor_bearing())
     assert fault_labels(parse_fault("bearing_outer:pb_2:width=1mm", rig), rig) == (
         "pb.outer", "1"
     )  # fmt: skip

@@ -29,27 +29,27 @@ class SignalInputError(EpicycleError, ValueError):
     """A signal file or array that cannot be used, with a message saying why and what is valid."""
 
 
+def _positive(value: object, requirement: str) -> float:
+    """``value`` as a float, or ValueError saying ``requirement`` if it is not a positive
+    finite number."""
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{requirement}, got {value!r}") from None
+    if not math.isfinite(number) or number <= 0:
+        raise ValueError(f"{requirement}, got {value!r}")
+    return number
+
+
 def check_fs(fs: object) -> float:
     """``fs`` as a float, or ValueError if it is not a positive finite number of hertz."""
-    try:
-        value = float(fs)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"fs must be a positive finite number, got {fs!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"fs must be a positive finite number, got {fs!r}")
-    return value
+    return _positive(fs, "fs must be a positive finite number")
 
 
 def check_duration(value: object, name: str) -> float:
     """``value`` as a float of seconds, or ValueError naming ``name`` if it is not a
     positive finite duration."""
-    try:
-        seconds = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive duration in s, got {value!r}") from None
-    if not math.isfinite(seconds) or seconds <= 0:
-        raise ValueError(f"{name} must be a positive duration in s, got {value!r}")
-    return seconds
+    return _positive(value, f"{name} must be a positive duration in s")
 
 
 def check_outlier_multiple(value: float) -> float:
