@@ -161,18 +161,6 @@ def _deflections(x, g_idx, g_val, out, g_dense):
 
 
 @njit(cache=True, nogil=True, fastmath=_STRICT)
-def _add_defect_forces(target, ext_cols, ext_force, case, step):
-    """``target`` (case ``case``'s acceleration) plus its bearing defects' forces at step
-    ``step + 1``, each force times its S-image (see :func:`run`)."""
-    for k in range(ext_cols.shape[1]):
-        push = ext_force[case, step + 1, k]
-        if push != 0.0:
-            pattern = ext_cols[case, k]
-            for j in range(pattern.size):
-                target[j] += push * pattern[j]
-
-
-@njit(cache=True, nogil=True, fastmath=_STRICT)
 def _tiled_product(z_flat, v_half_flat, k_block, column, k_now, k_ref, delta, work_t, work_flat,
                    operator_flat, product, product_flat, s_force_flat, a_new, a_new_flat,
                    ext_cols, ext_force, step):  # fmt: skip
@@ -200,8 +188,15 @@ def _tiled_product(z_flat, v_half_flat, k_block, column, k_now, k_ref, delta, wo
                        product_flat, i * cases + c, cases, False)  # fmt: skip
     for k in range(a_new_flat.size):
         a_new_flat[k] = s_force_flat[k] - product_flat[k]
+    # the defects' forces as in run's one-case loop, written out here: a helper taking
+    # a_new[:, b] (a strided column) made the tiled batch 10-14 % slower (bench_batch)
     for b in range(ext_cols.shape[0]):
-        _add_defect_forces(a_new[:, b], ext_cols, ext_force, b, step)
+        for k in range(ext_cols.shape[1]):
+            push = ext_force[b, step + 1, k]
+            if push != 0.0:
+                pattern = ext_cols[b, k]
+                for j in range(pattern.size):
+                    a_new[j, b] += push * pattern[j]
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -437,7 +432,12 @@ def run(
                 k_now[b, g] = k
                 wb[2 * n + g] = (k - k_ref[g]) * delta[g, b]
             _product(wb, a_case[b], s_force[b], operator)
-            _add_defect_forces(a_case[b], ext_cols, ext_force, b, step)
+            for k in range(ext_cols.shape[1]):
+                push = ext_force[b, step + 1, k]
+                if push != 0.0:
+                    pattern = ext_cols[b, k]
+                    for j in range(pattern.size):
+                        a_case[b, j] += push * pattern[j]
             for j in range(rows):
                 a_new[j, b] = a_case[b, j]
         slot += 1
