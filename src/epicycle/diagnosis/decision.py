@@ -87,8 +87,9 @@ __all__ = ["DETECTION_FRACTION", "calibrated", "decide"]
 
 KURTOSIS_SIGNIFICANCE = 10.0
 HIDDEN_COMB_CONFIDENCE = 0.5
-# The damage step's score for a comb that counts as damage on a record under the gate: the
-# two steps disagree, and no draw of the calibration made such a record (docs/diagnosis.md).
+# The damage step's raw score for a comb that counts as damage on a record under the gate:
+# the two steps disagree; the calibration scores this kind of evidence apart
+# (docs/diagnosis.md).
 NOT_IMPULSIVE_DAMAGE_SCORE = 0.5
 # A healthy verdict of the combs on a record this impulsive (kurtogram maximum in σ of
 # Gaussian noise's) is its own kind of evidence: something struck that no comb explains. On

@@ -194,6 +194,11 @@ def _without_mean(x: np.ndarray, *, in_place: bool) -> np.ndarray:
     return x
 
 
+def _input_rpm(gearset) -> float:
+    """The description's input speed in r/min (signed, as the description states it)."""
+    return gearset.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
+
+
 def _mesh_harmonics_hz(gearset, fs: float) -> np.ndarray:
     """The mesh harmonics (1…``TRACKED_MESH_HARMONICS``) of every stage below 0.45 fs, from
     the description at the speed stated."""
@@ -287,7 +292,7 @@ def _check_stated_speed(standing, step, harmonics, lattice, gearset, label: str)
     # show twice the lines there
     if lattice_there < 2 * max(1, lattice_stated):
         return
-    rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    rpm = abs(_input_rpm(gearset))
     shown = ", ".join(f"{f:.1f}" for f in harmonics[:4]) + (", …" if harmonics.size > 4 else "")
     raise DiagnosisError(
         f"{label}: the speed stated ({rpm:g} r/min) does not fit the record: "
@@ -308,7 +313,7 @@ def _mesh_lines_absent(standing, step, harmonics, lattice, gearset, label: str):
             for lines in (harmonics, lattice)]  # fmt: skip
     if max(seen) > 1:
         return None
-    rpm = abs(gearset.spec.operating.input_speed) * 60.0 / (2.0 * np.pi)
+    rpm = abs(_input_rpm(gearset))
     return Finding(
         "mesh lines",
         f"{label}: {seen[1]} of the gear set's {lattice.size} mesh lines (harmonics and "
@@ -693,7 +698,7 @@ def diagnose(
         base = extract_features(b, bfs, base_set, nlevel=nlevel, separation=base_separation)
     features = extract_features(arr, fs_rec, tracked_set, nlevel=nlevel, baseline=base,
                                 separation=separation)  # fmt: skip
-    used_rpm = tracked_set.spec.operating.input_speed * 60.0 / (2.0 * np.pi)
+    used_rpm = _input_rpm(tracked_set)
     if tacho_given:
         speed_source = f"mean over the tacho; direction from {speed_source}"
     elif tracked_set is not gearset:
